@@ -1,0 +1,115 @@
+# pympm build: C core (csrc/) -> build/libmpm.so, cffi extension -> pympm/_mpm*.so.
+# Main job: `make report`; tests: `make test`.
+
+SHELL   := /bin/bash
+PYTHON  ?= python3
+VENV    := .venv
+VPY     := $(VENV)/bin/python
+STAMP   := $(VENV)/requirements.stamp
+SUDO    := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+CC      := gcc
+WFLAGS  := -std=c99 -O3 -march=native -Wall -Wextra -Wpedantic -Werror -fPIC
+# gsl-config is looked up when a recipe runs, so `make setup lib` works on a
+# machine where setup has just installed GSL.
+GSL_CFLAGS = $(shell gsl-config --cflags)
+GSL_LIBS   = $(shell gsl-config --libs)
+
+SRCS    := $(wildcard csrc/*.c)
+HDRS    := $(wildcard csrc/*.h)
+OBJS    := $(patsubst csrc/%.c,build/obj/%.o,$(SRCS))
+OBJS_NO := $(patsubst csrc/%.c,build/noomp/obj/%.o,$(SRCS))
+CTESTS  := $(patsubst csrc/tests/%.c,build/tests/%,$(wildcard csrc/tests/t*.c))
+PYSTAMP := build/py.stamp
+NOTEBOOKS := $(wildcard verification/notebooks/*.py)
+NB_DEPS := $(wildcard verification/cases/*.py pympm/*.py)
+TESTDIRS := $(wildcard tests verification)
+HTML    := $(patsubst verification/notebooks/%.py,docs/%.html,$(NOTEBOOKS))
+INTERPS := mpm ugimp gauss1 gauss2 gauss3 gauss4
+
+.PHONY: all setup gsl venv lib lib-noomp py ctest test report casestudy bench clean distclean
+
+all: lib py
+
+# ------------------------------------------------------------------ setup
+setup: gsl venv
+
+gsl:
+	@command -v gsl-config >/dev/null 2>&1 || { \
+	  echo "GSL not found: installing libgsl-dev"; \
+	  $(SUDO) apt-get update && $(SUDO) apt-get install -y libgsl-dev; }
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt
+	@test -x $(VPY) || $(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install -q -r requirements.txt
+	@touch $@
+
+# ------------------------------------------------------------------ C library
+lib: build/libmpm.so
+
+build/libmpm.so: $(OBJS) | gsl
+	$(CC) -shared -o $@ $(OBJS) $(GSL_LIBS) -lm -fopenmp
+
+build/obj/%.o: csrc/%.c $(HDRS) | gsl
+	@mkdir -p $(@D)
+	$(CC) $(WFLAGS) -fopenmp $(GSL_CFLAGS) -c $< -o $@
+
+# Same sources without OpenMP, to check that the threaded build is not slower
+# on one thread (LD_LIBRARY_PATH=build/noomp picks it up at run time).  Without
+# -fopenmp the pragmas and thread-count parameters are unused by design.
+NOOMP_WFLAGS := -Wno-unknown-pragmas -Wno-unused-parameter
+lib-noomp: build/noomp/libmpm.so
+
+build/noomp/libmpm.so: $(OBJS_NO) | gsl
+	$(CC) -shared -o $@ $(OBJS_NO) $(GSL_LIBS) -lm
+
+build/noomp/obj/%.o: csrc/%.c $(HDRS) | gsl
+	@mkdir -p $(@D)
+	$(CC) $(WFLAGS) $(NOOMP_WFLAGS) $(GSL_CFLAGS) -c $< -o $@
+
+# ------------------------------------------------------------------ C tests
+ctest: $(CTESTS)
+	@set -e; for t in $(CTESTS); do echo "== $$t"; ./$$t; done
+
+build/tests/%: csrc/tests/%.c build/libmpm.so $(HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(WFLAGS) -fopenmp -Icsrc $(GSL_CFLAGS) $< -o $@ \
+	  -Lbuild -lmpm -Wl,-rpath,'$$ORIGIN/..' $(GSL_LIBS) -lm -fopenmp
+
+# ------------------------------------------------------------------ Python extension
+py: $(PYSTAMP)
+
+$(PYSTAMP): pympm/_build.py csrc/mpm_api.h $(HDRS) build/libmpm.so $(STAMP)
+	$(VPY) pympm/_build.py
+	@touch $@
+
+# ------------------------------------------------------------------ tests
+test: setup lib py ctest
+	$(VPY) -m pytest -q -m "not slow" $(TESTDIRS)
+
+# ------------------------------------------------------------------ report
+report: setup lib py casestudy $(HTML)
+	@echo "report: $(words $(HTML)) notebook(s) in docs/"
+
+docs/%.html: verification/notebooks/%.py $(NB_DEPS) $(PYSTAMP)
+	@mkdir -p build/notebooks docs
+	$(VENV)/bin/jupytext --quiet --to ipynb -o build/notebooks/$*.ipynb $<
+	MPLBACKEND=Agg PYTHONPATH=$(CURDIR) $(VENV)/bin/jupyter nbconvert --to html --execute \
+	  --ExecutePreprocessor.kernel_name=python3 --ExecutePreprocessor.timeout=1800 \
+	  --output-dir docs --output $* build/notebooks/$*.ipynb
+
+casestudy:
+	@echo "casestudy: the case study is not yet available"
+
+# ------------------------------------------------------------------ benchmark
+bench: setup lib py
+	@for i in $(INTERPS); do $(VPY) -m pympm bench --particles 100000 --interp $$i; done
+
+# ------------------------------------------------------------------ clean
+clean:
+	rm -rf build pympm/_mpm* pympm/__pycache__ tests/__pycache__ .pytest_cache docs/*.html
+
+distclean: clean
+	rm -rf $(VENV)

@@ -1,0 +1,243 @@
+/* Background grid: nodal storage, tile activity, and the grid update.
+ * Only nodes in active tiles (those within reach of a particle) are cleared
+ * or updated, so empty regions of the box cost nothing per step. */
+#include "mpm_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+mpm_status mpm_grid_spec_check(mpm_ctx *ctx, const mpm_grid_spec *spec)
+{
+    MPM_CHECK(ctx, spec != NULL, MPM_EINVAL, "grid spec is NULL");
+    MPM_CHECK(ctx, isfinite(spec->h) && spec->h > 0.0, MPM_EINVAL,
+              "grid cell size h = %g must be positive and finite", spec->h);
+    MPM_CHECK(ctx, isfinite(spec->origin[0]) && isfinite(spec->origin[1]), MPM_EINVAL,
+              "grid origin (%g, %g) must be finite", spec->origin[0], spec->origin[1]);
+    MPM_CHECK(ctx, spec->nx >= 1 && spec->ny >= 1, MPM_EINVAL,
+              "grid needs at least one cell in each direction (nx = %lld, ny = %lld)",
+              (long long)spec->nx, (long long)spec->ny);
+    MPM_CHECK(ctx, (spec->nx + 1 + 2 * MPM_PAD) * (double)(spec->ny + 1 + 2 * MPM_PAD) < 2.0e9,
+              MPM_EINVAL, "grid of %lld x %lld cells is too large (at most 2e9 nodes)",
+              (long long)spec->nx, (long long)spec->ny);
+    for (int s = 0; s < 4; s++)
+        MPM_CHECK(ctx, spec->bc[s] >= MPM_BC_FREE && spec->bc[s] <= MPM_BC_SLIP, MPM_EINVAL,
+                  "boundary condition %d on side %d is not one of free (0), fixed (1), slip (2)",
+                  spec->bc[s], s);
+    return MPM_OK;
+}
+
+void mpm_grid_release(mpm_grid *g)
+{
+    if (!g) return;
+    free(g->mp);
+    free(g->diag);
+    free(g->bcmask);
+    free(g->tile_on);
+    free(g->active);
+    free(g->prev);
+    memset(g, 0, sizeof *g);
+}
+
+mpm_status mpm_grid_init(mpm_ctx *ctx, mpm_grid *g, const mpm_grid_spec *spec)
+{
+    memset(g, 0, sizeof *g);
+    MPM_TRY(mpm_grid_spec_check(ctx, spec));
+    g->ox = spec->origin[0];
+    g->oy = spec->origin[1];
+    g->h = spec->h;
+    g->inv_h = 1.0 / spec->h;
+    g->nx = spec->nx;
+    g->ny = spec->ny;
+    memcpy(g->bc, spec->bc, sizeof g->bc);
+    g->nxn = spec->nx + 1 + 2 * MPM_PAD;
+    g->nyn = spec->ny + 1 + 2 * MPM_PAD;
+    g->nnodes = g->nxn * g->nyn;
+    g->ntx = (g->nxn + MPM_TILE - 1) / MPM_TILE;
+    g->nty = (g->nyn + MPM_TILE - 1) / MPM_TILE;
+    g->ntiles = g->ntx * g->nty;
+
+    /* One block for the 14 nodal values.  calloc: pages of an empty region
+     * are never touched. */
+    g->mp = calloc(14 * (size_t)g->nnodes, sizeof(double));
+    g->bcmask = calloc((size_t)g->nnodes, 1);
+    g->tile_on = calloc((size_t)g->ntiles, 1);
+    g->active = malloc((size_t)g->ntiles * sizeof(int64_t));
+    g->prev = malloc((size_t)g->ntiles * sizeof(int64_t));
+    if (!g->mp || !g->bcmask || !g->tile_on || !g->active || !g->prev) {
+        mpm_grid_release(g);
+        return MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate a grid of %lld nodes",
+                        (long long)(g->nnodes));
+    }
+    const size_t N = (size_t)g->nnodes;
+    g->f = g->mp + 4 * N;
+    g->v = g->f + 2 * N;
+    g->aw = g->v + 2 * N;
+    g->fi = g->aw + 4 * N;
+
+    /* Boundary masks: the node line of a side and the ghost nodes beyond it. */
+    const int64_t i0 = MPM_PAD, i1 = MPM_PAD + g->nx, j0 = MPM_PAD, j1 = MPM_PAD + g->ny;
+    for (int64_t j = 0; j < g->nyn; j++)
+        for (int64_t i = 0; i < g->nxn; i++) {
+            unsigned char m = 0;
+            int sides[4] = {i <= i0, i >= i1, j <= j0, j >= j1};
+            for (int s = 0; s < 4; s++) {
+                if (!sides[s] || g->bc[s] == MPM_BC_FREE) continue;
+                if (g->bc[s] == MPM_BC_FIXED) m |= 3;
+                else m |= (s < 2) ? 1 : 2; /* slip: the normal component */
+            }
+            g->bcmask[j * g->nxn + i] = m;
+        }
+    return MPM_OK;
+}
+
+/* Zero the nodal fields of one node tile. */
+static void tile_clear(mpm_grid *g, int64_t t)
+{
+    const int64_t tx = t % g->ntx, ty = t / g->ntx;
+    const int64_t i0 = tx * MPM_TILE, j0 = ty * MPM_TILE;
+    const int64_t i1 = i0 + MPM_TILE < g->nxn ? i0 + MPM_TILE : g->nxn;
+    const int64_t j1 = j0 + MPM_TILE < g->nyn ? j0 + MPM_TILE : g->nyn;
+    const size_t w = (size_t)(i1 - i0) * sizeof(double);
+    for (int64_t j = j0; j < j1; j++) {
+        const size_t n0 = (size_t)(j * g->nxn + i0);
+        memset(g->mp + 4 * n0, 0, 4 * w);
+        memset(g->f + 2 * n0, 0, 2 * w);
+        memset(g->v + 2 * n0, 0, 2 * w);
+        memset(g->aw + 4 * n0, 0, 4 * w);
+        memset(g->fi + 2 * n0, 0, 2 * w);
+    }
+}
+
+void mpm_grid_activate(mpm_grid *g, const int64_t *ptiles, int64_t n_ptiles, int dilate,
+                       int nthreads)
+{
+    /* Previous active set becomes `prev`; flags are cleared lazily. */
+    int64_t *tmp = g->prev;
+    g->prev = g->active;
+    g->n_prev = g->n_active;
+    g->active = tmp;
+    for (int64_t k = 0; k < g->n_prev; k++) g->tile_on[g->prev[k]] = 2; /* was on */
+
+    int64_t na = 0;
+    for (int64_t k = 0; k < n_ptiles; k++) {
+        const int64_t t = ptiles[k], tx = t % g->ntx, ty = t / g->ntx;
+        for (int64_t b = ty - dilate; b <= ty + dilate; b++) {
+            if (b < 0 || b >= g->nty) continue;
+            for (int64_t a = tx - dilate; a <= tx + dilate; a++) {
+                if (a < 0 || a >= g->ntx) continue;
+                const int64_t u = b * g->ntx + a;
+                if (g->tile_on[u] != 1) {
+                    g->tile_on[u] = 1;
+                    g->active[na++] = u;
+                }
+            }
+        }
+    }
+    g->n_active = na;
+    /* Tiles that fell inactive: clear and unflag. */
+    for (int64_t k = 0; k < g->n_prev; k++) {
+        const int64_t t = g->prev[k];
+        if (g->tile_on[t] == 2) {
+            tile_clear(g, t);
+            g->tile_on[t] = 0;
+        }
+    }
+#pragma omp parallel for schedule(static) num_threads(nthreads)
+    for (int64_t k = 0; k < na; k++) tile_clear(g, g->active[k]);
+}
+
+/* Node ranges of tile t. */
+static void tile_range(const mpm_grid *g, int64_t t, int64_t *i0, int64_t *i1, int64_t *j0,
+                       int64_t *j1)
+{
+    const int64_t tx = t % g->ntx, ty = t / g->ntx;
+    *i0 = tx * MPM_TILE;
+    *j0 = ty * MPM_TILE;
+    *i1 = *i0 + MPM_TILE < g->nxn ? *i0 + MPM_TILE : g->nxn;
+    *j1 = *j0 + MPM_TILE < g->nyn ? *j0 + MPM_TILE : g->nyn;
+}
+
+void mpm_grid_velocity(mpm_sim *s)
+{
+    mpm_grid *g = &s->g;
+    double *restrict mp = g->mp, *restrict v = g->v;
+    const unsigned char *restrict bcm = g->bcmask;
+#pragma omp parallel for schedule(static) num_threads(s->nthreads)
+    for (int64_t k = 0; k < g->n_active; k++) {
+        int64_t i0, i1, j0, j1;
+        tile_range(g, g->active[k], &i0, &i1, &j0, &j1);
+        for (int64_t j = j0; j < j1; j++)
+            for (int64_t n = j * g->nxn + i0; n < j * g->nxn + i1; n++) {
+                const double m = mp[4 * n];
+                double vx = m > 0.0 ? mp[4 * n + 1] / m : 0.0;
+                double vy = m > 0.0 ? mp[4 * n + 2] / m : 0.0;
+                const unsigned char b = bcm[n];
+                if (b & 1) vx = 0.0;
+                if (b & 2) vy = 0.0;
+                v[2 * n] = vx;
+                v[2 * n + 1] = vy;
+            }
+    }
+}
+
+void mpm_grid_clear_momentum(mpm_sim *s)
+{
+    mpm_grid *g = &s->g;
+#pragma omp parallel for schedule(static) num_threads(s->nthreads)
+    for (int64_t k = 0; k < g->n_active; k++) {
+        int64_t i0, i1, j0, j1;
+        tile_range(g, g->active[k], &i0, &i1, &j0, &j1);
+        for (int64_t j = j0; j < j1; j++)
+            for (int64_t n = j * g->nxn + i0; n < j * g->nxn + i1; n++)
+                g->mp[4 * n + 1] = g->mp[4 * n + 2] = 0.0;
+    }
+}
+
+void mpm_grid_update(mpm_sim *s)
+{
+    mpm_grid *g = &s->g;
+    const double dt = s->solver.dt, inv_dt = 1.0 / dt, alpha = s->solver.damping;
+    const double m_light = s->m_light;
+    double *restrict mp = g->mp, *restrict f = g->f, *restrict aw = g->aw;
+    const unsigned char *restrict bcm = g->bcmask;
+#pragma omp parallel for schedule(static) num_threads(s->nthreads)
+    for (int64_t k = 0; k < g->n_active; k++) {
+        int64_t i0, i1, j0, j1;
+        tile_range(g, g->active[k], &i0, &i1, &j0, &j1);
+        for (int64_t j = j0; j < j1; j++)
+            for (int64_t n = j * g->nxn + i0; n < j * g->nxn + i1; n++) {
+                const double m = mp[4 * n];
+                if (m <= 0.0) {
+                    aw[4 * n] = aw[4 * n + 1] = aw[4 * n + 2] = aw[4 * n + 3] = 0.0;
+                    continue;
+                }
+                const double inv_m = 1.0 / m;
+                const double v0x = mp[4 * n + 1] * inv_m, v0y = mp[4 * n + 2] * inv_m;
+                double fx = f[2 * n], fy = f[2 * n + 1];
+                /* Local non-viscous damping (Cundall 1987): a force of
+                 * magnitude alpha |f| opposing the nodal velocity. */
+                if (alpha > 0.0) {
+                    fx -= alpha * fabs(fx) * (v0x > 0.0 ? 1.0 : (v0x < 0.0 ? -1.0 : 0.0));
+                    fy -= alpha * fabs(fy) * (v0y > 0.0 ? 1.0 : (v0y < 0.0 ? -1.0 : 0.0));
+                }
+                /* Light nodes (a stencil barely touching them) take no
+                 * force: f/m would be large and throw particles off. */
+                if (m < m_light) fx = fy = 0.0;
+                double wx = v0x + dt * fx * inv_m, wy = v0y + dt * fy * inv_m;
+                const unsigned char b = bcm[n];
+                if (b & 1) wx = 0.0;
+                if (b & 2) wy = 0.0;
+                /* The acceleration includes the boundary reaction, so the
+                 * FLIP update sees the constraint. */
+                aw[4 * n] = (wx - v0x) * inv_dt;
+                aw[4 * n + 1] = (wy - v0y) * inv_dt;
+                aw[4 * n + 2] = wx;
+                aw[4 * n + 3] = wy;
+                mp[4 * n + 1] = wx * m;
+                mp[4 * n + 2] = wy * m;
+                f[2 * n] = fx;
+                f[2 * n + 1] = fy;
+            }
+    }
+}

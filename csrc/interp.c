@@ -1,0 +1,106 @@
+/* Interpolation schemes: the stencil (nodes, weights N_ip and gradients
+ * dN_ip/dx) of one particle.  Every scheme fills K entries per particle;
+ * entries of one node are not merged, so the integrator never needs to know
+ * which scheme made them.  A new scheme adds a case here only. */
+#include "interp.h"
+
+#include <gsl/gsl_integration.h>
+#include <math.h>
+
+int64_t mpm_interp_entries(int interp, int gauss_n)
+{
+    switch (interp) {
+    case MPM_INTERP_MPM: return 4;
+    case MPM_INTERP_UGIMP: return 9;
+    case MPM_INTERP_GAUSS:
+        return (gauss_n >= 1 && gauss_n <= MPM_MAX_GAUSS) ? 4 * gauss_n * gauss_n : -1;
+    default: return -1;
+    }
+}
+
+mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gauss_n)
+{
+    MPM_CHECK(ctx, interp >= MPM_INTERP_MPM && interp <= MPM_INTERP_GAUSS, MPM_EINVAL,
+              "interpolation %d is not one of mpm (0), ugimp (1), gauss (2)", interp);
+    if (interp == MPM_INTERP_GAUSS)
+        MPM_CHECK(ctx, gauss_n >= 1 && gauss_n <= MPM_MAX_GAUSS, MPM_EINVAL,
+                  "gauss_n = %d: the Gauss scheme takes 1 to %d points per direction",
+                  gauss_n, MPM_MAX_GAUSS);
+    d->interp = interp;
+    d->gauss_n = interp == MPM_INTERP_GAUSS ? gauss_n : 0;
+    d->K = mpm_interp_entries(interp, gauss_n);
+    d->ngp = 0;
+    if (interp == MPM_INTERP_MPM) {
+        d->reach_lo = 0;  /* nodes home .. home + 1 */
+        d->reach_hi = 1;
+    } else if (interp == MPM_INTERP_UGIMP) {
+        d->reach_lo = 1;  /* nodes home - 1 .. home + 2 (domain width <= h) */
+        d->reach_hi = 2;
+    } else {
+        d->reach_lo = d->reach_hi = -1; /* depends on F: measured each step */
+        /* Gauss-Legendre points and weights on [-1, 1] (GSL); weights
+         * normalised to sum to one over the n x n points (seed Eq. 16). */
+        gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)gauss_n);
+        if (!t) return MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "GSL Gauss table allocation failed");
+        double xi[MPM_MAX_GAUSS], wi[MPM_MAX_GAUSS];
+        for (int a = 0; a < gauss_n; a++)
+            gsl_integration_glfixed_point(-1.0, 1.0, (size_t)a, &xi[a], &wi[a], t);
+        gsl_integration_glfixed_table_free(t);
+        for (int b = 0; b < gauss_n; b++)
+            for (int a = 0; a < gauss_n; a++) {
+                d->gp_xi[d->ngp][0] = xi[a];
+                d->gp_xi[d->ngp][1] = xi[b];
+                d->gp_w[d->ngp] = 0.25 * wi[a] * wi[b];
+                d->ngp++;
+            }
+    }
+    return MPM_OK;
+}
+
+mpm_status mpm_interp_weights(mpm_ctx *ctx, const mpm_grid_spec *grid, int interp,
+                              int gauss_n, int64_t n, const double *pos,
+                              const double *half, const double *F,
+                              int64_t *node_i, int64_t *node_j, double *w,
+                              double *gx, double *gy)
+{
+    MPM_CHECK(ctx, n >= 0, MPM_EINVAL, "particle count %lld is negative", (long long)n);
+    MPM_CHECK(ctx, pos && half && node_i && node_j && w && gx && gy, MPM_EINVAL,
+              "NULL array passed to mpm_interp_weights");
+    mpm_interp_def d;
+    MPM_TRY(mpm_interp_setup(ctx, &d, interp, gauss_n));
+    mpm_grid g;
+    MPM_TRY(mpm_grid_init(ctx, &g, grid));
+    const int64_t K = d.K;
+    int32_t nd[4 * MPM_MAX_GAUSS * MPM_MAX_GAUSS];
+    mpm_status st = MPM_OK;
+    for (int64_t p = 0; p < n; p++) {
+        const double x = pos[p], y = pos[n + p];
+        const double Fp[4] = {F ? F[p] : 1.0, F ? F[n + p] : 0.0, F ? F[2 * n + p] : 0.0,
+                              F ? F[3 * n + p] : 1.0};
+        if (interp == MPM_INTERP_UGIMP &&
+            !(half[p] > 0.0 && half[p] <= 0.5 * g.h && half[n + p] > 0.0 &&
+              half[n + p] <= 0.5 * g.h)) {
+            st = MPM_FAIL(ctx, MPM_EINVAL, -1, p,
+                          "uGIMP needs half-sizes in (0, h/2]: particle %lld has (%g, %g), h = %g",
+                          (long long)p, half[p], half[n + p], g.h);
+            break;
+        }
+        const double fx = floor((x - g.ox) * g.inv_h), fy = floor((y - g.oy) * g.inv_h);
+        int reach[4] = {0, 0, 0, 0};
+        if (!isfinite(fx) || !isfinite(fy) ||
+            mpm_interp_fill(&d, &g, x, y, half[p], half[n + p], Fp, (int64_t)fx + MPM_PAD,
+                            (int64_t)fy + MPM_PAD, nd, w + p * K, gx + p * K, gy + p * K,
+                            reach)) {
+            st = MPM_FAIL(ctx, MPM_EBOUNDS, -1, p,
+                          "particle %lld at (%g, %g): its stencil leaves the padded grid",
+                          (long long)p, x, y);
+            break;
+        }
+        for (int64_t k = 0; k < K; k++) {
+            node_i[p * K + k] = nd[k] % g.nxn - MPM_PAD;
+            node_j[p * K + k] = nd[k] / g.nxn - MPM_PAD;
+        }
+    }
+    mpm_grid_release(&g);
+    return st;
+}

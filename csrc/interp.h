@@ -1,0 +1,139 @@
+/* Interpolation kernels, inlined into the stencil loop of step.c and used
+ * by mpm_interp_weights (interp.c). */
+#ifndef MPM_INTERP_H
+#define MPM_INTERP_H
+
+#include "mpm_internal.h"
+
+#include <math.h>
+
+#if defined(__GNUC__)
+#define MPM_INLINE static inline __attribute__((always_inline))
+#else
+#define MPM_INLINE static inline
+#endif
+
+/* Bilinear hat functions of the cell holding (x, y), scaled by wt: four
+ * entries.  Returns 1 if the cell's nodes are outside the padded grid. */
+MPM_INLINE int hat4(const mpm_grid *g, double x, double y, double wt, int32_t *node,
+                       double *w, double *gx, double *gy, int64_t *ci, int64_t *cj)
+{
+    const double u = (x - g->ox) * g->inv_h + MPM_PAD;
+    const double v = (y - g->oy) * g->inv_h + MPM_PAD;
+    const double fu = floor(u), fv = floor(v);
+    if (!(fu >= 0.0 && fu <= (double)(g->nxn - 2) && fv >= 0.0 && fv <= (double)(g->nyn - 2)))
+        return 1;
+    const int64_t i = (int64_t)fu, j = (int64_t)fv;
+    const double a = u - fu, b = v - fv;
+    const double ih = g->inv_h * wt;
+    const int32_t n0 = (int32_t)(j * g->nxn + i);
+    node[0] = n0;
+    node[1] = n0 + 1;
+    node[2] = n0 + (int32_t)g->nxn;
+    node[3] = n0 + (int32_t)g->nxn + 1;
+    w[0] = (1.0 - a) * (1.0 - b) * wt;
+    w[1] = a * (1.0 - b) * wt;
+    w[2] = (1.0 - a) * b * wt;
+    w[3] = a * b * wt;
+    gx[0] = -(1.0 - b) * ih;
+    gx[1] = (1.0 - b) * ih;
+    gx[2] = -b * ih;
+    gx[3] = b * ih;
+    gy[0] = -(1.0 - a) * ih;
+    gy[1] = -a * ih;
+    gy[2] = (1.0 - a) * ih;
+    gy[3] = a * ih;
+    *ci = i;
+    *cj = j;
+    return 0;
+}
+
+/* 1D uGIMP weights of the three nodes base, base + 1, base + 2 for a
+ * particle domain [a, b] = [x - l, x + l] of width 2l <= h, where
+ * xi = (a - x_base) / h lies in [0, 1) (Bardenhagen & Kober 2004; the
+ * piecewise forms of REFERENCES.md Section 3 regrouped by cell).  If the
+ * domain stays inside the first cell the weights are linear; if it straddles
+ * node base + 1, the outer nodes get the quadratic overlaps and the middle
+ * node the rest, so the weights sum to one exactly. */
+MPM_INLINE void gimp3(double xi, double l, double h, double S[3], double dS[3])
+{
+    const double r = l / h;           /* half-size in cells, <= 1/2 */
+    const double over = xi + 2.0 * r - 1.0; /* (b - x_{base+1}) / h */
+    if (over <= 0.0) {
+        const double c = xi + r;      /* centre, in cells from x_base */
+        S[0] = 1.0 - c;
+        S[1] = c;
+        S[2] = 0.0;
+        dS[0] = -1.0 / h;
+        dS[1] = 1.0 / h;
+        dS[2] = 0.0;
+    } else {
+        const double u = 1.0 - xi;    /* (x_{base+1} - a) / h */
+        const double k = 0.25 / r;
+        S[0] = u * u * k;
+        S[2] = over * over * k;
+        S[1] = 1.0 - S[0] - S[2];
+        dS[0] = -u * 2.0 * k / h;
+        dS[2] = over * 2.0 * k / h;
+        dS[1] = -(dS[0] + dS[2]);
+    }
+}
+
+/* Fill the K entries of one particle whose home cell has lower-left node
+ * (hx, hy) (padded indices).  Returns 0, or 1 if a node falls outside the
+ * padded grid.  When the scheme's reach is not fixed, reach[0..3] is raised
+ * to the node offsets from the home node (lo x, hi x, lo y, hi y). */
+MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, double x, double y,
+                    double lx, double ly, const double F[4], int64_t hx, int64_t hy,
+                    int32_t *node, double *w, double *gx, double *gy, int reach[4])
+{
+    int64_t ci, cj;
+    switch (d->interp) {
+    case MPM_INTERP_MPM:
+        return hat4(g, x, y, 1.0, node, w, gx, gy, &ci, &cj);
+    case MPM_INTERP_UGIMP: {
+        /* lower domain edge in padded cell units */
+        const double u = (x - lx - g->ox) * g->inv_h + MPM_PAD;
+        const double v = (y - ly - g->oy) * g->inv_h + MPM_PAD;
+        const double bu = floor(u), bv = floor(v);
+        if (!(bu >= 0.0 && bu <= (double)(g->nxn - 3) && bv >= 0.0 &&
+              bv <= (double)(g->nyn - 3)))
+            return 1;
+        const int64_t bi = (int64_t)bu, bj = (int64_t)bv;
+        double Sx[3], dSx[3], Sy[3], dSy[3];
+        gimp3(u - bu, lx, g->h, Sx, dSx);
+        gimp3(v - bv, ly, g->h, Sy, dSy);
+        int k = 0;
+        for (int b = 0; b < 3; b++)
+            for (int a = 0; a < 3; a++, k++) {
+                node[k] = (int32_t)((bj + b) * g->nxn + bi + a);
+                w[k] = Sx[a] * Sy[b];
+                gx[k] = dSx[a] * Sy[b];
+                gy[k] = Sx[a] * dSy[b];
+            }
+        return 0;
+    }
+    case MPM_INTERP_GAUSS:
+    default: {
+        /* Gauss points x_GP = x_p + F dx0 (seed Eqs. 17-19), dx0 on the
+         * initial rectangle of half-sizes (lx, ly). */
+        for (int q = 0; q < d->ngp; q++) {
+            const double dx0 = lx * d->gp_xi[q][0], dy0 = ly * d->gp_xi[q][1];
+            const double xg = x + (F[0] * dx0 + F[1] * dy0);
+            const double yg = y + (F[2] * dx0 + F[3] * dy0);
+            if (hat4(g, xg, yg, d->gp_w[q], node + 4 * q, w + 4 * q, gx + 4 * q, gy + 4 * q,
+                     &ci, &cj))
+                return 1;
+            const int lo_x = (int)(hx - ci), hi_x = (int)(ci + 1 - hx);
+            const int lo_y = (int)(hy - cj), hi_y = (int)(cj + 1 - hy);
+            if (lo_x > reach[0]) reach[0] = lo_x;
+            if (hi_x > reach[1]) reach[1] = hi_x;
+            if (lo_y > reach[2]) reach[2] = lo_y;
+            if (hi_y > reach[3]) reach[3] = hi_y;
+        }
+        return 0;
+    }
+    }
+}
+
+#endif /* MPM_INTERP_H */

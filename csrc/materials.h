@@ -1,0 +1,35 @@
+/* Material dispatch used inside the particle loops.  The common models are
+ * inlined here (no call through a pointer in the hot loop); any other kind
+ * goes through the table of materials.c. */
+#ifndef MPM_MATERIALS_H
+#define MPM_MATERIALS_H
+
+#include "mpm_internal.h"
+
+/* Linear isotropic elasticity: S = sigma + C : de with de_zz = 0 (plane
+ * strain), seed Eqs. 25-26.  de is (xx, yy, zz, xy) with tensor shear. */
+static inline int mpm_elastic_update(const mpm_material *m, double *state, int64_t sstride,
+                                     const double de[4], double s[4])
+{
+    (void)state;
+    (void)sstride;
+    const double lt = m->lam * (de[0] + de[1] + de[2]), g2 = 2.0 * m->G;
+    s[0] += lt + g2 * de[0];
+    s[1] += lt + g2 * de[1];
+    s[2] += lt + g2 * de[2];
+    s[3] += g2 * de[3];
+    return MPM_OK;
+}
+
+/* Stress update of one particle: the trial-and-returned stress S of the
+ * material for the strain increment de; s holds sigma^k on entry. */
+static inline int mpm_material_update(const mpm_material *m, double *state, int64_t sstride,
+                                      const double de[4], double s[4])
+{
+    switch (m->kind) {
+    case MPM_MAT_ELASTIC: return mpm_elastic_update(m, state, sstride, de, s);
+    default: return mpm_material_kinds[m->kind].update(m, state, sstride, de, s);
+    }
+}
+
+#endif /* MPM_MATERIALS_H */

@@ -1,0 +1,218 @@
+/* pympm public API: declarations only (cffi reads this file as it is, so it
+ * holds no preprocessor lines).  Include "mpm.h" from C.
+ *
+ * Units are SI throughout (m, s, kg, Pa).  Plane strain: in-plane x, y;
+ * sigma_zz is carried as a real stress component.  Tension is positive.
+ *
+ * Ownership: every object is created by an *_alloc function that returns a
+ * status and writes the handle last (NULL on failure, nothing leaked) and is
+ * released by the matching *_free, which accepts NULL.  No pointer to caller
+ * memory is kept after a call returns.
+ */
+
+/* ---------------------------------------------------------------- status */
+typedef enum {
+    MPM_OK = 0,          /* success */
+    MPM_ENOMEM = 1,      /* memory allocation failed */
+    MPM_EINVAL = 2,      /* misuse: an argument or parameter is invalid */
+    MPM_EBOUNDS = 3,     /* a particle (or its domain) left the grid */
+    MPM_EJACOBIAN = 4,   /* det F <= 0 at a particle */
+    MPM_ENONFINITE = 5,  /* a non-finite value appeared in the particle state */
+    MPM_ENOCONV = 6,     /* a constitutive return mapping failed */
+    MPM_EIO = 7,         /* input or output failed */
+    MPM_EINTR = 8,       /* the run callback asked to stop */
+    MPM_EUNSTABLE = 9    /* the run was judged unstable (energy growth) */
+} mpm_status;
+
+/* ------------------------------------------------------------ enums */
+typedef enum {
+    MPM_INTERP_MPM = 0,    /* bilinear hat functions at the particle (Sulsky 1994) */
+    MPM_INTERP_UGIMP = 1,  /* analytic GIMP weights, undeformed domain (Bardenhagen & Kober 2004) */
+    MPM_INTERP_GAUSS = 2   /* n x n Gauss points mapped by F into the domain (seed Eqs. 15-19) */
+} mpm_interp;
+
+typedef enum {
+    MPM_USF = 0,   /* update stress first (seed Section 2.3) */
+    MPM_USL = 1,   /* update stress last */
+    MPM_MUSL = 2   /* modified USL: nodal velocities recomputed from updated particles */
+} mpm_scheme;
+
+typedef enum {
+    MPM_BC_FREE = 0,   /* no constraint */
+    MPM_BC_FIXED = 1,  /* both velocity components zero on the side */
+    MPM_BC_SLIP = 2    /* normal velocity zero on the side (roller) */
+} mpm_bc;
+
+typedef enum {
+    MPM_SIDE_XMIN = 0, MPM_SIDE_XMAX = 1, MPM_SIDE_YMIN = 2, MPM_SIDE_YMAX = 3
+} mpm_side;
+
+typedef enum {
+    MPM_MAT_ELASTIC = 0   /* linear isotropic elasticity; params {E [Pa], nu [-]} */
+} mpm_material_kind;
+
+typedef enum {
+    MPM_FIELD_POS = 0,      /* double (2, n): position [m] */
+    MPM_FIELD_VEL = 1,      /* double (2, n): velocity [m/s] */
+    MPM_FIELD_MASS = 2,     /* double (1, n): mass per unit thickness [kg/m] */
+    MPM_FIELD_VOL0 = 3,     /* double (1, n): initial area (volume per unit thickness) [m^2] */
+    MPM_FIELD_HALF0 = 4,    /* double (2, n): initial half-sizes of the particle domain [m] */
+    MPM_FIELD_F = 5,        /* double (4, n): deformation gradient F11, F12, F21, F22 */
+    MPM_FIELD_STRESS = 6,   /* double (4, n): Cauchy stress xx, yy, zz, xy [Pa] */
+    MPM_FIELD_MATERIAL = 7, /* int32 (1, n): material id (index of mpm_sim_add_material) */
+    MPM_FIELD_BODY = 8,     /* int32 (1, n): body id */
+    MPM_FIELD_STATE = 9,    /* double (n_state, n): per-material state variables */
+    MPM_FIELD_COUNT = 10
+} mpm_field;
+
+typedef enum { MPM_DTYPE_F64 = 0, MPM_DTYPE_I32 = 1 } mpm_dtype;
+
+typedef enum {
+    MPM_GRID_MASS = 0,      /* (1, nodes): nodal mass [kg/m] */
+    MPM_GRID_MOMENTUM = 1,  /* (2, nodes): nodal momentum, after the grid update [kg/s] */
+    MPM_GRID_FORCE = 2,     /* (2, nodes): nodal force (internal + external) [N/m] */
+    MPM_GRID_FINT = 3       /* (2, nodes): nodal internal force only [N/m] */
+} mpm_grid_field;
+
+/* ------------------------------------------------------------ specs */
+typedef struct {
+    double origin[2];   /* lower-left corner of the box [m] */
+    double h;           /* cell size [m], > 0 */
+    int64_t nx, ny;     /* number of cells, >= 1 */
+    int bc[4];          /* mpm_bc for each mpm_side */
+} mpm_grid_spec;
+
+typedef struct {
+    int interp;         /* mpm_interp */
+    int gauss_n;        /* Gauss points per direction for MPM_INTERP_GAUSS, 1..4 */
+    int scheme;         /* mpm_scheme */
+    double dt;          /* time step [s], > 0 */
+    double pic;         /* PIC fraction of the particle velocity update, [0, 1]; 0 = FLIP */
+    double gravity[2];  /* body force per unit mass [m/s^2] */
+    double damping;     /* local (Cundall) damping coefficient, [0, 1); 0 = none */
+    double mass_tol;    /* nodes lighter than mass_tol * (mean particle mass) get no force, >= 0 */
+    int threads;        /* OpenMP threads; 0 = the OpenMP default */
+} mpm_solver_spec;
+
+/* Called every `every` steps from mpm_sim_run; return 0 to go on, anything
+ * else to stop the run with MPM_EINTR. */
+typedef int (*mpm_callback)(void *user, int64_t step, double time);
+
+typedef struct {
+    int64_t n_steps;        /* steps to take, >= 0 */
+    int64_t every;          /* call `callback` (and test `stop_ratio`) every `every` steps; 0 = never */
+    mpm_callback callback;  /* may be NULL */
+    void *user;             /* passed to callback */
+    double stop_ratio;      /* > 0: stop early once kinetic < stop_ratio * strain energy (quasi-static) */
+    double max_energy_growth; /* > 0: MPM_EUNSTABLE once total energy exceeds this factor times its largest earlier value plus work of gravity; 0 = off */
+} mpm_run_spec;
+
+typedef struct {
+    double kinetic;      /* sum m |v|^2 / 2 [J/m] */
+    double strain;       /* stored elastic energy [J/m] */
+    double gravity;      /* -sum m g.x [J/m] (potential of the body force) */
+    double momentum[2];  /* sum m v [kg m/s /m] */
+    double mass;         /* sum m [kg/m] */
+} mpm_energy;
+
+typedef struct {
+    double seconds[6];   /* wall time per phase: bin, stencil, p2g, grid, g2p+constitutive, other */
+    int64_t steps;       /* steps timed */
+    int64_t active_nodes;/* nodes in active tiles at the last step */
+    int64_t serial_steps;/* steps run serially because a stencil reached too far for colouring */
+} mpm_timing;
+
+/* ------------------------------------------------------------ context */
+typedef struct mpm_ctx mpm_ctx;
+typedef struct mpm_sim mpm_sim;
+
+/* A context records the last failure; one per thread of the caller. */
+mpm_status mpm_ctx_alloc(mpm_ctx **out);
+void mpm_ctx_free(mpm_ctx *ctx);
+/* Message of the last failure ("" if none): what, where (step, particle), values. */
+const char *mpm_ctx_errmsg(const mpm_ctx *ctx);
+/* Step and particle of the last failure, -1 where not applicable. */
+void mpm_ctx_errwhere(const mpm_ctx *ctx, int64_t *step, int64_t *particle);
+/* Fixed description of a status code. */
+const char *mpm_strerror(int status);
+const char *mpm_version(void);
+/* 1 if the library was built with OpenMP, else 0. */
+int mpm_openmp(void);
+
+/* ------------------------------------------------------------ simulation */
+/* Create a scene with n_particles particles, all fields zero except F = I.
+ * The caller fills the particle fields through mpm_sim_field before running.
+ * @return MPM_OK, MPM_EINVAL (bad spec), MPM_ENOMEM. */
+mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
+                         const mpm_solver_spec *solver, int64_t n_particles,
+                         int n_state, mpm_sim **out);
+void mpm_sim_free(mpm_sim *sim);
+
+/* Replace the solver settings between runs (dt, damping, scheme, ...). */
+mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *sim, const mpm_solver_spec *solver);
+mpm_status mpm_sim_get_solver(const mpm_sim *sim, mpm_solver_spec *out);
+mpm_status mpm_sim_get_grid(const mpm_sim *sim, mpm_grid_spec *out);
+
+/* Add a material of kind `kind` with n_params parameters; its id is written to *id.
+ * @return MPM_OK, MPM_EINVAL (unknown kind, wrong count, parameter out of range). */
+mpm_status mpm_sim_add_material(mpm_ctx *ctx, mpm_sim *sim, int kind,
+                                const double *params, int n_params, int *id);
+int mpm_sim_material_count(const mpm_sim *sim);
+
+/* Borrow a particle field: *ptr points at component 0, component c of
+ * particle p is at ptr[c * stride + p].  Valid until mpm_sim_free. */
+mpm_status mpm_sim_field(mpm_sim *sim, int field, void **ptr, int64_t *ncomp,
+                         int64_t *stride, int *dtype);
+int64_t mpm_sim_particle_count(const mpm_sim *sim);
+int mpm_sim_state_count(const mpm_sim *sim);
+double mpm_sim_time(const mpm_sim *sim);
+int64_t mpm_sim_step(const mpm_sim *sim);
+void mpm_sim_set_time(mpm_sim *sim, double time, int64_t step);
+
+/* A copy of a grid field (refreshed by each call, owned by the sim):
+ * node (i, j) component c at ptr[c * stride + j * nxn + i]
+ * with nxn = nx + 1 (+ padding, see *pad: node i of the box is column i + pad).
+ * Values are those of the last step or mpm_sim_map; nodes outside the
+ * particles' reach are zero. */
+mpm_status mpm_sim_grid_field(mpm_sim *sim, int field, double **ptr, int64_t *ncomp,
+                              int64_t *stride, int64_t *nxn, int64_t *nyn, int64_t *pad);
+
+/* Check the particle data (positive mass and volume, valid material ids,
+ * positions inside the box, det F > 0, finite values).  Run does this too.
+ * @return MPM_OK, MPM_EINVAL, MPM_EBOUNDS, MPM_EJACOBIAN, MPM_ENONFINITE. */
+mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *sim);
+
+/* Map the particles to the grid (mass, momentum, internal and external
+ * force) without advancing: for diagnostics and tests. */
+mpm_status mpm_sim_map(mpm_ctx *ctx, mpm_sim *sim);
+
+/* Advance the scene.  *done receives the steps taken (may be NULL).
+ * On failure the state of the failed step is kept as far as it was
+ * written; the message names the step and the particle.
+ * @return MPM_OK, MPM_EINVAL, MPM_EBOUNDS, MPM_EJACOBIAN, MPM_ENONFINITE,
+ *         MPM_ENOCONV, MPM_EINTR, MPM_EUNSTABLE, MPM_ENOMEM. */
+mpm_status mpm_sim_run(mpm_ctx *ctx, mpm_sim *sim, const mpm_run_spec *run, int64_t *done);
+
+/* Energies and momentum of the particles. */
+mpm_status mpm_sim_energy(mpm_ctx *ctx, const mpm_sim *sim, mpm_energy *out);
+
+/* Accumulated phase timings since the last reset. */
+void mpm_sim_timing(const mpm_sim *sim, mpm_timing *out);
+void mpm_sim_timing_reset(mpm_sim *sim);
+
+/* ------------------------------------------------------------ interpolation */
+/* Number of stencil entries per particle for a scheme (4 for MPM, 9 for
+ * uGIMP, 4 n^2 for Gauss), or -1 for an invalid scheme. */
+int64_t mpm_interp_entries(int interp, int gauss_n);
+
+/* Weights and gradients of n particles against the grid of `grid`, as the
+ * integrator computes them: for particle p, entry k < K, node (i, j) of the
+ * box (may be -1 or nx+1 for padding nodes) is node_i/node_j[p*K+k], weight
+ * w[p*K+k] [-], gradient gx, gy [1/m].  Entries of the same node are not
+ * merged.  pos (2, n), half (2, n), F (4, n) component-major with stride n.
+ * @return MPM_OK, MPM_EINVAL, MPM_EBOUNDS. */
+mpm_status mpm_interp_weights(mpm_ctx *ctx, const mpm_grid_spec *grid, int interp,
+                              int gauss_n, int64_t n, const double *pos,
+                              const double *half, const double *F,
+                              int64_t *node_i, int64_t *node_j, double *w,
+                              double *gx, double *gy);

@@ -1,0 +1,195 @@
+/* pympm C core: private structures shared by the implementation files. */
+#ifndef MPM_INTERNAL_H
+#define MPM_INTERNAL_H
+
+#include "mpm.h"
+#include <stddef.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+/* Ghost node layers around the box on every side: stencils of particles near
+ * a side may reach past it (uGIMP, deformed Gauss domains). */
+#define MPM_PAD 2
+/* Tile edge in nodes.  Particles are binned by the tile of their home cell;
+ * tiles of one colour (2 x 2 colouring) never write the same node while the
+ * stencil reach (lower + upper, in nodes) is at most MPM_TILE. */
+#define MPM_TILE 8
+#define MPM_ERRLEN 640
+#define MPM_MAX_GAUSS 4
+#define MPM_MAX_PARAMS 16
+
+struct mpm_ctx {
+    mpm_status code;
+    int64_t step, particle;
+    char msg[MPM_ERRLEN];
+};
+
+/* Record a failure in ctx and return code (never prints, never aborts). */
+mpm_status mpm__fail(mpm_ctx *ctx, mpm_status code, int64_t step, int64_t particle,
+                     const char *func, const char *file, int line, const char *fmt, ...);
+
+#define MPM_FAIL(ctx, code, step, particle, ...) \
+    mpm__fail((ctx), (code), (step), (particle), __func__, __FILE__, __LINE__, __VA_ARGS__)
+/* Argument check, kept in release builds. */
+#define MPM_CHECK(ctx, cond, code, ...) \
+    do { if (!(cond)) return MPM_FAIL((ctx), (code), -1, -1, __VA_ARGS__); } while (0)
+#define MPM_TRY(expr) \
+    do { mpm_status mpm_s_ = (expr); if (mpm_s_ != MPM_OK) return mpm_s_; } while (0)
+#ifdef MPM_DEBUG
+#include <assert.h>
+#define MPM_DEBUG_ASSERT(c) assert(c)
+#else
+#define MPM_DEBUG_ASSERT(c) ((void)0)
+#endif
+
+/* ------------------------------------------------------------------ grid */
+typedef struct {
+    double ox, oy, h, inv_h;   /* origin [m], cell size [m] */
+    int64_t nx, ny;            /* cells of the box */
+    int bc[4];                 /* mpm_bc per side */
+    int64_t nxn, nyn, nnodes;  /* padded node counts; node (i, j) of the box is (i + PAD, j + PAD) */
+    int64_t ntx, nty, ntiles;  /* tiles of MPM_TILE x MPM_TILE nodes */
+    /* Nodal fields, node-major so that one node's values used together sit
+     * together (one vector load or store per node in the transfers). */
+    double *mp;                /* 4 per node: mass, momentum x, y, unused (P2G) */
+    double *f;                 /* 2 per node: total force */
+    double *v;                 /* 2 per node: velocity used for the velocity gradient */
+    double *aw;                /* 4 per node: acceleration (with boundary reaction), updated velocity */
+    double *fi;                /* 2 per node: internal force, filled by mpm_sim_map only */
+    double *diag;              /* component-major copy for mpm_sim_grid_field, lazily allocated */
+    unsigned char *bcmask;     /* bit 0: x velocity constrained, bit 1: y */
+    /* activity */
+    unsigned char *tile_on;    /* node tile is active in the current step */
+    int64_t *active, n_active; /* active node tiles */
+    int64_t *prev, n_prev;     /* active node tiles of the previous step */
+} mpm_grid;
+
+mpm_status mpm_grid_init(mpm_ctx *ctx, mpm_grid *g, const mpm_grid_spec *spec);
+void mpm_grid_release(mpm_grid *g);
+mpm_status mpm_grid_spec_check(mpm_ctx *ctx, const mpm_grid_spec *spec);
+/* Activate the node tiles within `dilate` tiles of the particle tiles in
+ * `ptiles`, and zero the accumulated fields there (and on tiles that fell
+ * inactive since the last step). */
+void mpm_grid_activate(mpm_grid *g, const int64_t *ptiles, int64_t n_ptiles, int dilate,
+                       int nthreads);
+
+/* ------------------------------------------------------------- particles */
+typedef struct {
+    int64_t n;
+    int nstate;
+    double *pos, *vel, *mass, *vol0, *half0, *F, *stress, *state; /* component-major, stride n */
+    int32_t *material, *body;
+} mpm_particles;
+
+mpm_status mpm_particles_init(mpm_ctx *ctx, mpm_particles *p, int64_t n, int nstate);
+void mpm_particles_release(mpm_particles *p);
+mpm_status mpm_particles_field(mpm_particles *p, int field, void **ptr, int64_t *ncomp,
+                               int64_t *stride, int *dtype);
+
+/* --------------------------------------------------------- interpolation */
+/* Parameters of a scheme; a scheme is a function filling K stencil entries
+ * of one particle.  New schemes add a case to mpm_interp_fill only. */
+typedef struct {
+    int interp, gauss_n;
+    int64_t K;                          /* entries per particle */
+    int reach_lo, reach_hi;             /* fixed reach in nodes, -1 if it depends on F */
+    int ngp;                            /* Gauss points per particle */
+    double gp_xi[MPM_MAX_GAUSS * MPM_MAX_GAUSS][2];   /* reference coordinates in [-1, 1]^2 */
+    double gp_w[MPM_MAX_GAUSS * MPM_MAX_GAUSS];       /* weights, summing to 1 */
+} mpm_interp_def;
+
+mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gauss_n);
+/* ------------------------------------------------------------- materials */
+typedef struct {
+    int kind;
+    double prm[MPM_MAX_PARAMS];
+    double lam, G, E, nu;     /* elastic constants [Pa] */
+} mpm_material;
+
+typedef struct {
+    const char *name;
+    int n_params;
+    int n_state;
+    /* Validate the parameters and fill the derived constants. */
+    mpm_status (*init)(mpm_ctx *ctx, mpm_material *m, const double *prm, int n);
+    /* Stress update: s (xx, yy, zz, xy) holds the stress at the start of the
+     * step and receives the trial-and-returned stress S of seed Eq. 26 for the
+     * strain increment de (xx, yy, zz, xy; tensor shear).  state points at
+     * the particle's first state variable, stride sstride.  Returns MPM_OK
+     * or MPM_ENOCONV. */
+    int (*update)(const mpm_material *m, double *state, int64_t sstride,
+                  const double de[4], double s[4]);
+} mpm_material_kind_def;
+
+extern const mpm_material_kind_def mpm_material_kinds[];
+extern const int mpm_material_kind_count;
+/* Stored elastic energy density of stress s [J/m^3] (linear isotropic). */
+double mpm_material_energy_density(const mpm_material *m, const double s[4]);
+
+/* ------------------------------------------------------------ simulation */
+typedef struct {
+    int64_t p;       /* first failing particle, or -1 */
+    int code;
+} mpm_fault;
+
+struct mpm_sim {
+    mpm_grid g;
+    mpm_particles p;
+    mpm_solver_spec solver;
+    mpm_grid_spec gspec;
+    mpm_interp_def interp;
+    mpm_material mat[64];
+    int nmat;
+    int nthreads;
+    double m_light;           /* absolute light-node mass threshold [kg/m] */
+    double time;
+    int64_t step;
+    /* per-step work arrays */
+    int64_t *ptile;           /* tile of each particle's home cell */
+    int64_t *perm;            /* particles sorted by tile (stable) */
+    int64_t *tile_start;      /* ntiles + 1 offsets into perm */
+    int64_t *tile_count;
+    int64_t *ctiles[4];       /* non-empty particle tiles per colour */
+    int64_t n_ctiles[4];
+    int64_t *ptiles_all;      /* all non-empty particle tiles */
+    int64_t n_ptiles;
+    int64_t K;                /* stencil entries per particle */
+    int32_t *sn;              /* stencil node (padded linear index), n * K */
+    double *sw, *sgx, *sgy;   /* weights and gradients, n * K */
+    int serial;               /* this step runs the coloured loops serially */
+    mpm_timing timing;
+};
+
+/* One time step (phases in step.c, transfers in p2g.c, g2p.c). */
+mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s);
+/* Bin particles, compute stencils, activate tiles: the start of every step. */
+mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s);
+
+/* Transfers (p2g.c).  `with_force`: also scatter internal and external
+ * forces from the current stresses.  `fint_only`: scatter internal forces
+ * into fix/fiy (diagnostics). */
+void mpm_p2g_mass_momentum(mpm_sim *s, int with_force);
+void mpm_p2g_momentum(mpm_sim *s);
+void mpm_p2g_internal_force(mpm_sim *s);
+/* USF: gather the velocity gradient, update F and stress, scatter forces. */
+mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s);
+
+/* Grid update (grid.c). */
+/* Velocity from momentum with boundary conditions into vx, vy. */
+void mpm_grid_velocity(mpm_sim *s);
+/* Damping, momentum update, boundary conditions: w (new velocity), a. */
+void mpm_grid_update(mpm_sim *s);
+/* Zero the momentum of the active nodes (MUSL remaps it). */
+void mpm_grid_clear_momentum(mpm_sim *s);
+
+/* Grid to particle (g2p.c). */
+/* Particle velocity and position update. */
+mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress);
+/* Velocity gradient from vx, vy, then F and stress update. */
+mpm_fault mpm_g2p_stress(mpm_sim *s);
+
+double mpm_wtime(void);
+
+#endif /* MPM_INTERNAL_H */

@@ -1,0 +1,328 @@
+/* The simulation object: grid, particles, materials, solver settings and
+ * per-step work arrays; validation and energies. */
+#include "transfer.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static mpm_status solver_check(mpm_ctx *ctx, const mpm_solver_spec *v)
+{
+    MPM_CHECK(ctx, v != NULL, MPM_EINVAL, "solver spec is NULL");
+    MPM_CHECK(ctx, v->scheme >= MPM_USF && v->scheme <= MPM_MUSL, MPM_EINVAL,
+              "scheme %d is not one of USF (0), USL (1), MUSL (2)", v->scheme);
+    MPM_CHECK(ctx, isfinite(v->dt) && v->dt > 0.0, MPM_EINVAL,
+              "time step dt = %g s must be positive and finite", v->dt);
+    MPM_CHECK(ctx, v->pic >= 0.0 && v->pic <= 1.0, MPM_EINVAL,
+              "PIC fraction pic = %g must lie in [0, 1]", v->pic);
+    MPM_CHECK(ctx, v->damping >= 0.0 && v->damping < 1.0, MPM_EINVAL,
+              "damping = %g must lie in [0, 1)", v->damping);
+    MPM_CHECK(ctx, isfinite(v->mass_tol) && v->mass_tol >= 0.0, MPM_EINVAL,
+              "mass_tol = %g must be >= 0", v->mass_tol);
+    MPM_CHECK(ctx, isfinite(v->gravity[0]) && isfinite(v->gravity[1]), MPM_EINVAL,
+              "gravity (%g, %g) must be finite", v->gravity[0], v->gravity[1]);
+    MPM_CHECK(ctx, v->threads >= 0 && v->threads <= 1024, MPM_EINVAL,
+              "threads = %d must lie in 0..1024 (0: OpenMP default)", v->threads);
+    return MPM_OK;
+}
+
+static void stencil_free(mpm_sim *s)
+{
+    free(s->sn);
+    free(s->sw);
+    s->sn = NULL;
+    s->sw = s->sgx = s->sgy = NULL;
+}
+
+static mpm_status stencil_alloc(mpm_ctx *ctx, mpm_sim *s, int64_t K)
+{
+    const size_t NK = (size_t)s->p.n * (size_t)K;
+    int32_t *sn = malloc(NK * sizeof(int32_t));
+    double *sw = malloc(3 * NK * sizeof(double));
+    if (!sn || !sw) {
+        free(sn);
+        free(sw);
+        return MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate stencils (%lld entries)",
+                        (long long)NK);
+    }
+    stencil_free(s);
+    s->sn = sn;
+    s->sw = sw;
+    s->sgx = sw + NK;
+    s->sgy = sw + 2 * NK;
+    s->K = K;
+    return MPM_OK;
+}
+
+static int threads_of(const mpm_solver_spec *v)
+{
+#ifdef _OPENMP
+    return v->threads > 0 ? v->threads : omp_get_max_threads();
+#else
+    (void)v;
+    return 1;
+#endif
+}
+
+void mpm_sim_free(mpm_sim *s)
+{
+    if (!s) return;
+    mpm_grid_release(&s->g);
+    mpm_particles_release(&s->p);
+    stencil_free(s);
+    free(s->ptile);
+    free(s->perm);
+    free(s->tile_start);
+    free(s->tile_count);
+    free(s->ctiles[0]);
+    free(s->ptiles_all);
+    free(s);
+}
+
+mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
+                         const mpm_solver_spec *solver, int64_t n_particles, int n_state,
+                         mpm_sim **out)
+{
+    MPM_CHECK(ctx, out != NULL, MPM_EINVAL, "output handle is NULL");
+    *out = NULL;
+    MPM_TRY(mpm_grid_spec_check(ctx, grid));
+    MPM_TRY(solver_check(ctx, solver));
+    mpm_interp_def d;
+    MPM_TRY(mpm_interp_setup(ctx, &d, solver->interp, solver->gauss_n));
+    mpm_sim *s = calloc(1, sizeof *s);
+    if (!s) return MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate the simulation");
+    s->solver = *solver;
+    s->gspec = *grid;
+    s->interp = d;
+    s->nthreads = threads_of(solver);
+    mpm_status st = mpm_grid_init(ctx, &s->g, grid);
+    if (st == MPM_OK) st = mpm_particles_init(ctx, &s->p, n_particles, n_state);
+    if (st == MPM_OK) st = stencil_alloc(ctx, s, d.K);
+    if (st == MPM_OK) {
+        const size_t N = (size_t)n_particles, T = (size_t)s->g.ntiles;
+        s->ptile = malloc(N * sizeof(int64_t));
+        s->perm = malloc(N * sizeof(int64_t));
+        s->tile_start = malloc((T + 1) * sizeof(int64_t));
+        s->tile_count = malloc(T * sizeof(int64_t));
+        s->ctiles[0] = malloc(T * sizeof(int64_t));
+        s->ptiles_all = malloc(T * sizeof(int64_t));
+        if (!s->ptile || !s->perm || !s->tile_start || !s->tile_count || !s->ctiles[0] ||
+            !s->ptiles_all)
+            st = MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate work arrays for %lld particles",
+                          (long long)n_particles);
+        else {
+            /* colour c's tiles are at most ceil(ntx/2) * ceil(nty/2) */
+            const size_t q = T / 4 + (size_t)s->g.ntx + (size_t)s->g.nty + 1;
+            free(s->ctiles[0]);
+            s->ctiles[0] = malloc(4 * q * sizeof(int64_t));
+            if (!s->ctiles[0]) st = MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate tiles");
+            else for (int c = 1; c < 4; c++) s->ctiles[c] = s->ctiles[0] + (size_t)c * q;
+        }
+    }
+    if (st != MPM_OK) {
+        mpm_sim_free(s);
+        return st;
+    }
+    *out = s;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *s, const mpm_solver_spec *solver)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    MPM_TRY(solver_check(ctx, solver));
+    mpm_interp_def d;
+    MPM_TRY(mpm_interp_setup(ctx, &d, solver->interp, solver->gauss_n));
+    if (d.K != s->K) MPM_TRY(stencil_alloc(ctx, s, d.K));
+    s->interp = d;
+    s->solver = *solver;
+    s->nthreads = threads_of(solver);
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_get_solver(const mpm_sim *s, mpm_solver_spec *out)
+{
+    if (!s || !out) return MPM_EINVAL;
+    *out = s->solver;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_get_grid(const mpm_sim *s, mpm_grid_spec *out)
+{
+    if (!s || !out) return MPM_EINVAL;
+    *out = s->gspec;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_add_material(mpm_ctx *ctx, mpm_sim *s, int kind, const double *params,
+                                int n_params, int *id)
+{
+    MPM_CHECK(ctx, s != NULL && id != NULL, MPM_EINVAL, "simulation or id is NULL");
+    MPM_CHECK(ctx, kind >= 0 && kind < mpm_material_kind_count, MPM_EINVAL,
+              "unknown material kind %d", kind);
+    MPM_CHECK(ctx, s->nmat < (int)(sizeof s->mat / sizeof s->mat[0]), MPM_EINVAL,
+              "too many materials (at most %d)", (int)(sizeof s->mat / sizeof s->mat[0]));
+    MPM_CHECK(ctx, n_params >= 0 && n_params <= MPM_MAX_PARAMS && (params || n_params == 0),
+              MPM_EINVAL, "bad parameter array (%d parameters)", n_params);
+    const mpm_material_kind_def *k = &mpm_material_kinds[kind];
+    MPM_CHECK(ctx, k->n_state <= s->p.nstate, MPM_EINVAL,
+              "material '%s' needs %d state variables per particle; the scene has %d",
+              k->name, k->n_state, s->p.nstate);
+    mpm_material m;
+    memset(&m, 0, sizeof m);
+    m.kind = kind;
+    for (int i = 0; i < n_params; i++) m.prm[i] = params[i];
+    MPM_TRY(k->init(ctx, &m, params, n_params));
+    s->mat[s->nmat] = m;
+    *id = s->nmat++;
+    return MPM_OK;
+}
+
+int mpm_sim_material_count(const mpm_sim *s) { return s ? s->nmat : 0; }
+
+mpm_status mpm_sim_field(mpm_sim *s, int field, void **ptr, int64_t *ncomp, int64_t *stride,
+                         int *dtype)
+{
+    if (!s) return MPM_EINVAL;
+    return mpm_particles_field(&s->p, field, ptr, ncomp, stride, dtype);
+}
+
+int64_t mpm_sim_particle_count(const mpm_sim *s) { return s ? s->p.n : 0; }
+int mpm_sim_state_count(const mpm_sim *s) { return s ? s->p.nstate : 0; }
+double mpm_sim_time(const mpm_sim *s) { return s ? s->time : 0.0; }
+int64_t mpm_sim_step(const mpm_sim *s) { return s ? s->step : 0; }
+
+void mpm_sim_set_time(mpm_sim *s, double time, int64_t step)
+{
+    if (!s) return;
+    s->time = time;
+    s->step = step;
+}
+
+mpm_status mpm_sim_grid_field(mpm_sim *s, int field, double **ptr, int64_t *ncomp,
+                              int64_t *stride, int64_t *nxn, int64_t *nyn, int64_t *pad)
+{
+    if (!s) return MPM_EINVAL;
+    mpm_grid *g = &s->g;
+    const double *src;
+    int width, off, nc = 2, slot;
+    switch (field) {
+    case MPM_GRID_MASS: src = g->mp; width = 4; off = 0; nc = 1; slot = 0; break;
+    case MPM_GRID_MOMENTUM: src = g->mp; width = 4; off = 1; slot = 1; break;
+    case MPM_GRID_FORCE: src = g->f; width = 2; off = 0; slot = 3; break;
+    case MPM_GRID_FINT: src = g->fi; width = 2; off = 0; slot = 5; break;
+    default: return MPM_EINVAL;
+    }
+    /* The transfers keep node-major storage; diagnostics get a
+     * component-major copy per field (component c of node n at
+     * [c * nnodes + n]). */
+    const int64_t N = g->nnodes;
+    if (!g->diag) {
+        g->diag = malloc(7 * (size_t)N * sizeof(double));
+        if (!g->diag) return MPM_ENOMEM;
+    }
+    double *dst = g->diag + (size_t)slot * (size_t)N;
+    for (int c = 0; c < nc; c++)
+        for (int64_t n = 0; n < N; n++) dst[c * N + n] = src[width * n + off + c];
+    if (ptr) *ptr = dst;
+    if (ncomp) *ncomp = nc;
+    if (stride) *stride = N;
+    if (nxn) *nxn = g->nxn;
+    if (nyn) *nyn = g->nyn;
+    if (pad) *pad = MPM_PAD;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *s)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    const mpm_particles *P = &s->p;
+    const mpm_grid *g = &s->g;
+    const int64_t n = P->n;
+    MPM_CHECK(ctx, s->nmat > 0, MPM_EINVAL, "the scene has no material");
+    const double x0 = g->ox, x1 = g->ox + (double)g->nx * g->h;
+    const double y0 = g->oy, y1 = g->oy + (double)g->ny * g->h;
+    const int gimp = s->solver.interp == MPM_INTERP_UGIMP;
+    double msum = 0.0;
+    for (int64_t p = 0; p < n; p++) {
+        const double m = P->mass[p], v0 = P->vol0[p], lx = P->half0[p], ly = P->half0[n + p];
+        const double x = P->pos[p], y = P->pos[n + p];
+        const int32_t mat = P->material[p];
+        if (!(isfinite(m) && m > 0.0))
+            return MPM_FAIL(ctx, MPM_EINVAL, s->step, p, "particle %lld: mass %g must be positive",
+                            (long long)p, m);
+        if (!(isfinite(v0) && v0 > 0.0))
+            return MPM_FAIL(ctx, MPM_EINVAL, s->step, p,
+                            "particle %lld: initial volume %g must be positive", (long long)p, v0);
+        if (s->solver.interp != MPM_INTERP_MPM &&
+            !(lx > 0.0 && ly > 0.0 && (!gimp || (lx <= 0.5 * g->h && ly <= 0.5 * g->h))))
+            return MPM_FAIL(ctx, MPM_EINVAL, s->step, p,
+                            "particle %lld: half-sizes (%g, %g) must be positive%s (h = %g)",
+                            (long long)p, lx, ly, gimp ? " and at most h/2 for uGIMP" : "", g->h);
+        if (mat < 0 || mat >= s->nmat)
+            return MPM_FAIL(ctx, MPM_EINVAL, s->step, p,
+                            "particle %lld: material id %d is not one of the %d materials",
+                            (long long)p, (int)mat, s->nmat);
+        if (!(isfinite(x) && isfinite(y)))
+            return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
+                            "particle %lld: position (%g, %g) is not finite", (long long)p, x, y);
+        if (!(x >= x0 && x < x1 && y >= y0 && y < y1))
+            return MPM_FAIL(ctx, MPM_EBOUNDS, s->step, p,
+                            "particle %lld at (%g, %g) lies outside the box [%g, %g] x [%g, %g]",
+                            (long long)p, x, y, x0, x1, y0, y1);
+        for (int c = 0; c < 4; c++)
+            if (!isfinite(P->stress[c * n + p]) || !isfinite(P->F[c * n + p]) ||
+                (c < 2 && !isfinite(P->vel[c * n + p])))
+                return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
+                                "particle %lld: velocity, F or stress is not finite", (long long)p);
+        const double J = mpm_det2(P->F, n, p);
+        if (!(J > 0.0))
+            return MPM_FAIL(ctx, MPM_EJACOBIAN, s->step, p, "particle %lld: det F = %g <= 0",
+                            (long long)p, J);
+        msum += m;
+    }
+    s->m_light = s->solver.mass_tol * msum / (double)n;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_energy(mpm_ctx *ctx, const mpm_sim *s, mpm_energy *out)
+{
+    MPM_CHECK(ctx, s != NULL && out != NULL, MPM_EINVAL, "simulation or output is NULL");
+    const mpm_particles *P = &s->p;
+    const int64_t n = P->n;
+    const double gx = s->solver.gravity[0], gy = s->solver.gravity[1];
+    double ke = 0.0, se = 0.0, ge = 0.0, mx = 0.0, my = 0.0, mt = 0.0;
+    /* serial: the sums are reproducible bit for bit */
+    for (int64_t p = 0; p < n; p++) {
+        const double m = P->mass[p], vx = P->vel[p], vy = P->vel[n + p];
+        ke += 0.5 * m * (vx * vx + vy * vy);
+        mx += m * vx;
+        my += m * vy;
+        mt += m;
+        ge -= m * (gx * P->pos[p] + gy * P->pos[n + p]);
+        const int32_t k = P->material[p];
+        if (k >= 0 && k < s->nmat) {
+            const double sg[4] = {P->stress[p], P->stress[n + p], P->stress[2 * n + p],
+                                  P->stress[3 * n + p]};
+            se += mpm_material_energy_density(&s->mat[k], sg) * mpm_det2(P->F, n, p) *
+                  P->vol0[p];
+        }
+    }
+    out->kinetic = ke;
+    out->strain = se;
+    out->gravity = ge;
+    out->momentum[0] = mx;
+    out->momentum[1] = my;
+    out->mass = mt;
+    return MPM_OK;
+}
+
+void mpm_sim_timing(const mpm_sim *s, mpm_timing *out)
+{
+    if (s && out) *out = s->timing;
+}
+
+void mpm_sim_timing_reset(mpm_sim *s)
+{
+    if (s) memset(&s->timing, 0, sizeof s->timing);
+}

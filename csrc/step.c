@@ -1,0 +1,257 @@
+/* The time step: binning, stencils, and the USF / USL / MUSL orders
+ * (seed Section 2.3), and the run loop. */
+#include "transfer.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { PH_BIN, PH_STENCIL, PH_P2G, PH_GRID, PH_G2P, PH_OTHER };
+
+static mpm_status fault_status(mpm_ctx *ctx, const mpm_sim *s, mpm_fault f, const char *phase)
+{
+    const mpm_particles *P = &s->p;
+    const int64_t n = P->n, p = f.p;
+    const double x = P->pos[p], y = P->pos[n + p];
+    switch (f.code) {
+    case MPM_EBOUNDS:
+        return MPM_FAIL(ctx, MPM_EBOUNDS, s->step, p,
+                        "step %lld: particle %lld at (%g, %g) left the grid (box [%g, %g] x [%g, %g]"
+                        " with its stencil padding) during %s",
+                        (long long)s->step, (long long)p, x, y, s->g.ox,
+                        s->g.ox + (double)s->g.nx * s->g.h, s->g.oy,
+                        s->g.oy + (double)s->g.ny * s->g.h, phase);
+    case MPM_EJACOBIAN:
+        return MPM_FAIL(ctx, MPM_EJACOBIAN, s->step, p,
+                        "step %lld: det F <= 0 at particle %lld at (%g, %g) during %s "
+                        "(the time step may be too large or the material inverted)",
+                        (long long)s->step, (long long)p, x, y, phase);
+    case MPM_ENOCONV:
+        return MPM_FAIL(ctx, MPM_ENOCONV, s->step, p,
+                        "step %lld: return mapping failed at particle %lld at (%g, %g)",
+                        (long long)s->step, (long long)p, x, y);
+    default:
+        return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
+                        "step %lld: non-finite value at particle %lld (position (%g, %g), "
+                        "velocity (%g, %g)) during %s",
+                        (long long)s->step, (long long)p, x, y, P->vel[p], P->vel[n + p], phase);
+    }
+}
+
+mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
+{
+    mpm_grid *g = &s->g;
+    mpm_particles *P = &s->p;
+    const int64_t n = P->n, K = s->K;
+    double t0 = mpm_wtime();
+
+    /* One pass: home cell and tile of every particle, and its stencil
+     * (weights and gradients once per particle per step, reused by every
+     * transfer of the step). */
+    mpm_fault fault = {-1, MPM_OK};
+    const double ox = g->ox, oy = g->oy, ih = g->inv_h;
+    const double nxd = (double)g->nx, nyd = (double)g->ny;
+    int reach[4] = {s->interp.reach_lo, s->interp.reach_hi, s->interp.reach_lo,
+                    s->interp.reach_hi};
+    const int fixed = s->interp.reach_lo >= 0;
+    if (!fixed) reach[0] = reach[1] = reach[2] = reach[3] = 0;
+    const mpm_interp_def *d = &s->interp;
+#pragma omp parallel num_threads(s->nthreads)
+    {
+        mpm_fault mine = {-1, MPM_OK};
+        int r[4] = {0, 0, 0, 0};
+        double Fp[4] = {1.0, 0.0, 0.0, 1.0};
+#pragma omp for schedule(static)
+        for (int64_t p = 0; p < n; p++) {
+            const double x = P->pos[p], y = P->pos[n + p];
+            const double cx = floor((x - ox) * ih), cy = floor((y - oy) * ih);
+            if (!(cx >= 0.0 && cx < nxd && cy >= 0.0 && cy < nyd)) {
+                mpm_fault_merge(&mine, (mpm_fault){p, MPM_EBOUNDS});
+                s->ptile[p] = 0;
+                continue;
+            }
+            const int64_t hx = (int64_t)cx + MPM_PAD, hy = (int64_t)cy + MPM_PAD;
+            s->ptile[p] = (hy / MPM_TILE) * g->ntx + hx / MPM_TILE;
+            if (!fixed) {
+                Fp[0] = P->F[p];
+                Fp[1] = P->F[n + p];
+                Fp[2] = P->F[2 * n + p];
+                Fp[3] = P->F[3 * n + p];
+            }
+            if (mpm_interp_fill(d, g, x, y, P->half0[p], P->half0[n + p], Fp, hx, hy,
+                                s->sn + p * K, s->sw + p * K, s->sgx + p * K, s->sgy + p * K, r))
+                mpm_fault_merge(&mine, (mpm_fault){p, MPM_EBOUNDS});
+        }
+#pragma omp critical(mpm_reach)
+        {
+            mpm_fault_merge(&fault, mine);
+            if (!fixed)
+                for (int k = 0; k < 4; k++)
+                    if (r[k] > reach[k]) reach[k] = r[k];
+        }
+    }
+    if (fault.p >= 0) return fault_status(ctx, s, fault, "binning and the stencil computation");
+    double t1 = mpm_wtime();
+    s->timing.seconds[PH_STENCIL] += t1 - t0;
+
+    /* Stable counting sort by tile; non-empty tiles per colour. */
+    memset(s->tile_count, 0, (size_t)g->ntiles * sizeof(int64_t));
+    for (int64_t p = 0; p < n; p++) s->tile_count[s->ptile[p]]++;
+    int64_t acc = 0;
+    s->n_ptiles = 0;
+    for (int c = 0; c < 4; c++) s->n_ctiles[c] = 0;
+    for (int64_t t = 0; t < g->ntiles; t++) {
+        s->tile_start[t] = acc;
+        const int64_t c = s->tile_count[t];
+        if (c > 0) {
+            const int64_t tx = t % g->ntx, ty = t / g->ntx;
+            const int col = (int)((tx & 1) | ((ty & 1) << 1));
+            s->ctiles[col][s->n_ctiles[col]++] = t;
+            s->ptiles_all[s->n_ptiles++] = t;
+        }
+        s->tile_count[t] = acc; /* becomes the write cursor */
+        acc += c;
+    }
+    s->tile_start[g->ntiles] = acc;
+    for (int64_t p = 0; p < n; p++) s->perm[s->tile_count[s->ptile[p]]++] = p;
+    s->serial = (reach[0] + reach[1] > MPM_TILE) || (reach[2] + reach[3] > MPM_TILE);
+    if (s->serial) s->timing.serial_steps++;
+    int rmax = 0;
+    for (int k = 0; k < 4; k++) rmax = reach[k] > rmax ? reach[k] : rmax;
+    const int dilate = rmax <= MPM_TILE ? 1 : (rmax + MPM_TILE - 1) / MPM_TILE;
+    mpm_grid_activate(g, s->ptiles_all, s->n_ptiles, dilate, s->nthreads);
+    s->timing.active_nodes = g->n_active * MPM_TILE * MPM_TILE;
+    s->timing.seconds[PH_BIN] += mpm_wtime() - t1;
+    return MPM_OK;
+}
+
+mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
+{
+    MPM_TRY(mpm_step_prepare(ctx, s));
+    mpm_fault f;
+    double t0 = mpm_wtime(), t1;
+    switch (s->solver.scheme) {
+    case MPM_USF:
+        /* P2G mass and momentum; nodal velocity; stress update with that
+         * velocity, then forces from the new stress; grid update; G2P. */
+        mpm_p2g_mass_momentum(s, 0);
+        t1 = mpm_wtime();
+        s->timing.seconds[PH_P2G] += t1 - t0;
+        mpm_grid_velocity(s);
+        t0 = mpm_wtime();
+        s->timing.seconds[PH_GRID] += t0 - t1;
+        f = mpm_p2g_usf_stress_force(s);
+        t1 = mpm_wtime();
+        s->timing.seconds[PH_P2G] += t1 - t0;
+        if (f.p >= 0) return fault_status(ctx, s, f, "the stress update");
+        mpm_grid_update(s);
+        t0 = mpm_wtime();
+        s->timing.seconds[PH_GRID] += t0 - t1;
+        f = mpm_g2p_update(s, 0);
+        s->timing.seconds[PH_G2P] += mpm_wtime() - t0;
+        if (f.p >= 0) return fault_status(ctx, s, f, "the particle update");
+        break;
+    case MPM_USL:
+        mpm_p2g_mass_momentum(s, 1);
+        t1 = mpm_wtime();
+        s->timing.seconds[PH_P2G] += t1 - t0;
+        mpm_grid_update(s);
+        t0 = mpm_wtime();
+        s->timing.seconds[PH_GRID] += t0 - t1;
+        f = mpm_g2p_update(s, 1);
+        s->timing.seconds[PH_G2P] += mpm_wtime() - t0;
+        if (f.p >= 0) return fault_status(ctx, s, f, "the particle and stress update");
+        break;
+    case MPM_MUSL:
+    default:
+        /* As USL, but the velocity gradient comes from nodal velocities
+         * mapped again from the updated particle velocities (Sulsky 1995). */
+        mpm_p2g_mass_momentum(s, 1);
+        t1 = mpm_wtime();
+        s->timing.seconds[PH_P2G] += t1 - t0;
+        mpm_grid_update(s);
+        t0 = mpm_wtime();
+        s->timing.seconds[PH_GRID] += t0 - t1;
+        f = mpm_g2p_update(s, 0);
+        t1 = mpm_wtime();
+        s->timing.seconds[PH_G2P] += t1 - t0;
+        if (f.p >= 0) return fault_status(ctx, s, f, "the particle update");
+        mpm_grid_clear_momentum(s);
+        mpm_p2g_momentum(s);
+        t0 = mpm_wtime();
+        s->timing.seconds[PH_P2G] += t0 - t1;
+        mpm_grid_velocity(s);
+        t1 = mpm_wtime();
+        s->timing.seconds[PH_GRID] += t1 - t0;
+        f = mpm_g2p_stress(s);
+        s->timing.seconds[PH_G2P] += mpm_wtime() - t1;
+        if (f.p >= 0) return fault_status(ctx, s, f, "the stress update");
+        break;
+    }
+    s->timing.steps++;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_map(mpm_ctx *ctx, mpm_sim *s)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    MPM_TRY(mpm_sim_check(ctx, s));
+    MPM_TRY(mpm_step_prepare(ctx, s));
+    mpm_p2g_mass_momentum(s, 1);
+    mpm_p2g_internal_force(s);
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_run(mpm_ctx *ctx, mpm_sim *s, const mpm_run_spec *run, int64_t *done)
+{
+    if (done) *done = 0;
+    MPM_CHECK(ctx, s != NULL && run != NULL, MPM_EINVAL, "simulation or run spec is NULL");
+    MPM_CHECK(ctx, run->n_steps >= 0, MPM_EINVAL, "n_steps = %lld must be >= 0",
+              (long long)run->n_steps);
+    MPM_CHECK(ctx, run->every >= 0, MPM_EINVAL, "every = %lld must be >= 0",
+              (long long)run->every);
+    MPM_CHECK(ctx, run->stop_ratio >= 0.0 && run->max_energy_growth >= 0.0, MPM_EINVAL,
+              "stop_ratio = %g and max_energy_growth = %g must be >= 0", run->stop_ratio,
+              run->max_energy_growth);
+    MPM_CHECK(ctx, run->max_energy_growth == 0.0 || run->max_energy_growth > 1.0, MPM_EINVAL,
+              "max_energy_growth = %g must be 0 (off) or greater than 1",
+              run->max_energy_growth);
+    MPM_TRY(mpm_sim_check(ctx, s));
+    mpm_energy e0;
+    MPM_TRY(mpm_sim_energy(ctx, s, &e0));
+    for (int64_t k = 1; k <= run->n_steps; k++) {
+        mpm_status st = mpm_step(ctx, s);
+        if (st != MPM_OK) return st;
+        s->step++;
+        s->time += s->solver.dt;
+        if (done) *done = k;
+        if (run->every > 0 && k % run->every == 0) {
+            double t0 = mpm_wtime();
+            if (run->stop_ratio > 0.0 || run->max_energy_growth > 0.0) {
+                mpm_energy e;
+                MPM_TRY(mpm_sim_energy(ctx, s, &e));
+                if (run->max_energy_growth > 0.0) {
+                    const double work = e0.gravity - e.gravity;
+                    const double bound =
+                        run->max_energy_growth * (e0.kinetic + e0.strain + (work > 0 ? work : 0));
+                    const double now = e.kinetic + e.strain;
+                    if (bound > 0.0 && now > bound)
+                        return MPM_FAIL(ctx, MPM_EUNSTABLE, s->step, -1,
+                                        "step %lld: kinetic + strain energy %g J/m exceeds %g "
+                                        "times the initial energy plus the work of gravity (%g "
+                                        "J/m): the run is unstable (reduce the time step)",
+                                        (long long)s->step, now, run->max_energy_growth, bound);
+                }
+                if (run->stop_ratio > 0.0 && e.kinetic < run->stop_ratio * e.strain) {
+                    s->timing.seconds[PH_OTHER] += mpm_wtime() - t0;
+                    return MPM_OK;
+                }
+            }
+            if (run->callback && run->callback(run->user, s->step, s->time) != 0)
+                return MPM_FAIL(ctx, MPM_EINTR, s->step, -1,
+                                "step %lld: the run callback asked to stop", (long long)s->step);
+            s->timing.seconds[PH_OTHER] += mpm_wtime() - t0;
+        }
+    }
+    return MPM_OK;
+}

@@ -1,0 +1,123 @@
+/* Loop helpers shared by the transfer files (p2g.c, g2p.c). */
+#ifndef MPM_TRANSFER_H
+#define MPM_TRANSFER_H
+
+#include "interp.h"
+#include "materials.h"
+
+/* Call fn(..., K) with K a compile-time constant for the common stencil
+ * sizes (MPM 4, uGIMP 9, Gauss 16, 36, 64), so the entry loops unroll. */
+#define MPM_SWITCH_K(K, fn, ...)                                  \
+    switch (K) {                                                  \
+    case 4: fn(__VA_ARGS__, 4); break;                            \
+    case 9: fn(__VA_ARGS__, 9); break;                            \
+    case 16: fn(__VA_ARGS__, 16); break;                          \
+    case 36: fn(__VA_ARGS__, 36); break;                          \
+    case 64: fn(__VA_ARGS__, 64); break;                          \
+    default: fn(__VA_ARGS__, K); break;                           \
+    }
+
+/* Visit the particles tile by tile, in the 2 x 2 colour order: within one
+ * colour no two tiles write the same node, so tiles run on different
+ * threads without atomics, and every node receives its contributions in
+ * the same order (colour, tile, particle index) for any thread count.
+ * Must run inside a parallel region; `p` is the particle in the body. */
+#define MPM_FOR_COLOURED(s, ...)                                                     \
+    for (int c_ = 0; c_ < 4; c_++) {                                                \
+        const int64_t nt_ = (s)->n_ctiles[c_];                                      \
+        const int64_t *tl_ = (s)->ctiles[c_];                                       \
+        _Pragma("omp for schedule(dynamic, 1)")                                     \
+        for (int64_t k_ = 0; k_ < nt_; k_++) {                                      \
+            const int64_t t_ = tl_[k_];                                             \
+            for (int64_t q_ = (s)->tile_start[t_]; q_ < (s)->tile_start[t_ + 1]; q_++) { \
+                const int64_t p = (s)->perm[q_];                                    \
+                __VA_ARGS__                                                         \
+            }                                                                       \
+        }                                                                           \
+    }
+
+/* Threads of the coloured loops: one when a stencil reaches too far. */
+#define MPM_COLOUR_THREADS(s) ((s)->serial ? 1 : (s)->nthreads)
+
+/* Keep the fault of the lowest particle index (deterministic). */
+static inline void mpm_fault_merge(mpm_fault *into, mpm_fault f)
+{
+    if (f.p >= 0 && (into->p < 0 || f.p < into->p)) *into = f;
+}
+
+static inline double mpm_det2(const double *F, int64_t n, int64_t p)
+{
+    return F[p] * F[3 * n + p] - F[n + p] * F[2 * n + p];
+}
+
+/* Velocity gradient L = sum_k v(node_k) (x) dN_k (seed Eq. 23), row-major;
+ * v holds (vx, vy) pairs per node with stride vs doubles. */
+MPM_INLINE void mpm_gather_L(const double *restrict v, int vs, const int64_t K,
+                             const int32_t *restrict sn, const double *restrict sgx,
+                             const double *restrict sgy, double L[4])
+{
+    double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0;
+    for (int64_t k = 0; k < K; k++) {
+        const double *q = v + (size_t)vs * (size_t)sn[k];
+        l0 += q[0] * sgx[k];
+        l2 += q[1] * sgx[k];
+        l1 += q[0] * sgy[k];
+        l3 += q[1] * sgy[k];
+    }
+    L[0] = l0;
+    L[1] = l1;
+    L[2] = l2;
+    L[3] = l3;
+}
+
+/* F and stress update of particle p from its velocity gradient L (row-major):
+ * F <- (I + dt L) F (seed Eqs. 20-23), trial stress and return by the
+ * material (Eqs. 24-26), objective push-forward (Eq. 27). */
+MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4])
+{
+    mpm_particles *P = &s->p;
+    const int64_t n = P->n;
+    const double dt = s->solver.dt;
+    /* dF = I + dt L (seed Eq. 23); F <- dF F (Eq. 20) */
+    const double d11 = 1.0 + dt * L[0], d12 = dt * L[1], d21 = dt * L[2], d22 = 1.0 + dt * L[3];
+    double *F = P->F;
+    const double f11 = F[p], f12 = F[n + p], f21 = F[2 * n + p], f22 = F[3 * n + p];
+    const double g11 = d11 * f11 + d12 * f21, g12 = d11 * f12 + d12 * f22;
+    const double g21 = d21 * f11 + d22 * f21, g22 = d21 * f12 + d22 * f22;
+    const double J = g11 * g22 - g12 * g21;
+    if (!(J > 0.0)) return isfinite(J) ? MPM_EJACOBIAN : MPM_ENONFINITE;
+    F[p] = g11;
+    F[n + p] = g12;
+    F[2 * n + p] = g21;
+    F[3 * n + p] = g22;
+
+    /* Reference state S := sigma^k; trial S + dt C : eps_dot (Eqs. 24-26),
+     * plane strain (de_zz = 0), tensor shear. */
+    double *sig = P->stress;
+    double S[4] = {sig[p], sig[n + p], sig[2 * n + p], sig[3 * n + p]};
+    const double de[4] = {dt * L[0], dt * L[3], 0.0, 0.5 * dt * (L[1] + L[2])};
+    const mpm_material *m = &s->mat[P->material[p]];
+    const int st = mpm_material_update(m, P->state + p, n, de, S);
+    if (st != MPM_OK) return st;
+
+    /* Objective push-forward sigma = dF S dF^T / dJ (Eq. 27 with the
+     * transpose; REFERENCES.md Section 0).  sigma_zz is not pushed forward:
+     * dF has no out-of-plane part, and dividing by dJ would make sigma_zz
+     * drift under a rigid spin by 1 / (1 + w^2 dt^2) per step. */
+    const double dJ = d11 * d22 - d12 * d21;
+    const double inv = 1.0 / dJ;
+    const double a11 = d11 * S[0] + d12 * S[3], a12 = d11 * S[3] + d12 * S[1];
+    const double a21 = d21 * S[0] + d22 * S[3], a22 = d21 * S[3] + d22 * S[1];
+    const double sxx = (a11 * d11 + a12 * d12) * inv;
+    const double syy = (a21 * d21 + a22 * d22) * inv;
+    const double sxy = (a11 * d21 + a12 * d22) * inv;
+    if (!(isfinite(sxx) && isfinite(syy) && isfinite(sxy) && isfinite(S[2])))
+        return MPM_ENONFINITE;
+    sig[p] = sxx;
+    sig[n + p] = syy;
+    sig[2 * n + p] = S[2];
+    sig[3 * n + p] = sxy;
+    return MPM_OK;
+}
+
+#endif /* MPM_TRANSFER_H */

@@ -1,0 +1,44 @@
+"""Build the cffi extension ``pympm._mpm`` (API / out-of-line mode).
+
+Run from anywhere as ``python pympm/_build.py`` (``make py`` does this).  The
+compiled module is copied into ``pympm/`` and finds ``build/libmpm.so``
+through the rpath ``$ORIGIN/../build``.
+"""
+import os
+import shutil
+
+import cffi
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CSRC = os.path.join(ROOT, "csrc")
+BUILD = os.path.join(ROOT, "build")
+
+ffi = cffi.FFI()
+with open(os.path.join(CSRC, "mpm_api.h")) as f:
+    ffi.cdef(f.read())
+# Trampoline for mpm_run_spec.callback; defined in pympm/sim.py.
+ffi.cdef('extern "Python" int _pympm_run_callback(void *, int64_t, double);')
+ffi.set_source(
+    "pympm._mpm",
+    '#include "mpm.h"',
+    include_dirs=[CSRC],
+    libraries=["mpm"],
+    library_dirs=[BUILD],
+    extra_link_args=["-Wl,-rpath,$ORIGIN/../build"],
+)
+
+
+def main():
+    tmp = os.path.join(BUILD, "cffi")
+    os.makedirs(tmp, exist_ok=True)
+    out = ffi.compile(tmpdir=tmp, verbose=False)
+    dest = os.path.join(ROOT, "pympm", os.path.basename(out))
+    for name in os.listdir(os.path.join(ROOT, "pympm")):
+        if name.startswith("_mpm") and name.endswith(".so"):
+            os.remove(os.path.join(ROOT, "pympm", name))
+    shutil.copy2(out, dest)
+    print("built", os.path.relpath(dest, ROOT))
+
+
+if __name__ == "__main__":
+    main()

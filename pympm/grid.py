@@ -1,0 +1,178 @@
+"""Background grid description, interpolation names and ``interp_weights``."""
+import numpy as np
+
+from ._core import (InvalidInputError, _check, as_f64, c_double_ptr, context,
+                    ffi, lib)
+
+__all__ = ["Grid", "interp_weights", "parse_interp", "interp_name",
+           "INTERPS", "SCHEMES", "BC_NAMES", "SIDES"]
+
+BC_NAMES = {"free": lib.MPM_BC_FREE, "fixed": lib.MPM_BC_FIXED, "slip": lib.MPM_BC_SLIP}
+SIDES = {"xmin": lib.MPM_SIDE_XMIN, "xmax": lib.MPM_SIDE_XMAX,
+         "ymin": lib.MPM_SIDE_YMIN, "ymax": lib.MPM_SIDE_YMAX}
+SIDE_ALIASES = {"left": "xmin", "right": "xmax", "bottom": "ymin", "top": "ymax"}
+INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
+SCHEMES = {"usf": lib.MPM_USF, "usl": lib.MPM_USL, "musl": lib.MPM_MUSL}
+
+
+def parse_interp(name):
+    """Interpolation name -> (mpm_interp, gauss_n).
+
+    "mpm" (bilinear hats), "ugimp" (undeformed GIMP), "gauss1".."gauss4"
+    (n x n Gauss points mapped by F).
+    """
+    if name == "mpm":
+        return lib.MPM_INTERP_MPM, 0
+    if name == "ugimp":
+        return lib.MPM_INTERP_UGIMP, 0
+    if isinstance(name, str) and len(name) == 6 and name.startswith("gauss") \
+            and name[5] in "1234":
+        return lib.MPM_INTERP_GAUSS, int(name[5])
+    raise InvalidInputError(f"interp: unknown interpolation {name!r} "
+                            f"(known: {', '.join(INTERPS)})")
+
+
+def interp_name(interp, gauss_n):
+    """(mpm_interp, gauss_n) -> interpolation name."""
+    if interp == lib.MPM_INTERP_MPM:
+        return "mpm"
+    if interp == lib.MPM_INTERP_UGIMP:
+        return "ugimp"
+    return f"gauss{int(gauss_n)}"
+
+
+def parse_scheme(name):
+    if name not in SCHEMES:
+        raise InvalidInputError(f"scheme: unknown scheme {name!r} (known: {', '.join(SCHEMES)})")
+    return SCHEMES[name]
+
+
+def scheme_name(value):
+    return {v: k for k, v in SCHEMES.items()}[int(value)]
+
+
+class Grid:
+    """Uniform background grid of square cells.
+
+    Parameters
+    ----------
+    origin : (float, float), default (0, 0)
+        Lower-left corner of the box [m].
+    h : float
+        Cell size [m], > 0.
+    nx, ny : int
+        Number of cells in x and y, >= 1.
+    bc : dict, optional
+        Side -> "free" | "fixed" | "slip".  Sides are "xmin", "xmax", "ymin",
+        "ymax" (or "left", "right", "bottom", "top").  Unnamed sides are free.
+    """
+
+    def __init__(self, origin=(0.0, 0.0), h=None, nx=None, ny=None, bc=None):
+        o = np.asarray(origin, dtype=np.float64)
+        if o.shape != (2,) or not np.all(np.isfinite(o)):
+            raise InvalidInputError(f"origin: expected two finite numbers, got {origin!r}")
+        if h is None or not (np.isfinite(float(h)) and float(h) > 0):
+            raise InvalidInputError(f"h: cell size must be > 0, got {h!r}")
+        for name, v in (("nx", nx), ("ny", ny)):
+            if v is None or int(v) != v or int(v) < 1:
+                raise InvalidInputError(f"{name}: number of cells must be an integer >= 1, got {v!r}")
+        self.origin = (float(o[0]), float(o[1]))
+        self.h = float(h)
+        self.nx, self.ny = int(nx), int(ny)
+        self.bc = {s: "free" for s in SIDES}
+        for side, kind in (bc or {}).items():
+            key = SIDE_ALIASES.get(side, side)
+            if key not in SIDES:
+                raise InvalidInputError(f"bc: unknown side {side!r} (use xmin, xmax, ymin, ymax "
+                                        "or left, right, bottom, top)")
+            if kind not in BC_NAMES:
+                raise InvalidInputError(f"bc[{side!r}]: unknown condition {kind!r} "
+                                        "(use free, fixed, slip)")
+            self.bc[key] = kind
+
+    @property
+    def extent(self):
+        """(xmin, xmax, ymin, ymax) of the box [m]."""
+        x0, y0 = self.origin
+        return (x0, x0 + self.nx * self.h, y0, y0 + self.ny * self.h)
+
+    def spec(self):
+        """A new ``mpm_grid_spec *`` describing this grid."""
+        s = ffi.new("mpm_grid_spec *")
+        s.origin[0], s.origin[1] = self.origin
+        s.h, s.nx, s.ny = self.h, self.nx, self.ny
+        for side, idx in SIDES.items():
+            s.bc[idx] = BC_NAMES[self.bc[side]]
+        return s
+
+    @classmethod
+    def from_spec(cls, s):
+        names = {v: k for k, v in BC_NAMES.items()}
+        bc = {side: names[int(s.bc[idx])] for side, idx in SIDES.items()}
+        return cls((s.origin[0], s.origin[1]), s.h, int(s.nx), int(s.ny), bc)
+
+    def as_dict(self):
+        return {"origin": list(self.origin), "h": self.h, "nx": self.nx,
+                "ny": self.ny, "bc": dict(self.bc)}
+
+    def __repr__(self):
+        return (f"Grid(origin={self.origin}, h={self.h}, nx={self.nx}, ny={self.ny}, "
+                f"bc={self.bc})")
+
+    def __eq__(self, other):
+        return isinstance(other, Grid) and self.as_dict() == other.as_dict()
+
+
+def _rows(a, ncomp, name, n=None):
+    """Per-particle rows (n, ncomp) -> component-major contiguous (ncomp, n)."""
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim == 1 and arr.shape[0] == ncomp:
+        arr = arr[None, :]
+    arr = as_f64(arr, (n, ncomp), name)
+    return np.ascontiguousarray(arr.T)
+
+
+def interp_weights(grid, interp, pos, half, F=None):
+    """Stencil weights and gradients as the integrator computes them.
+
+    Parameters
+    ----------
+    grid : Grid
+    interp : str
+        "mpm", "ugimp" or "gauss1".."gauss4".
+    pos : array_like, shape (n, 2)
+        Particle positions [m] (one row per particle).
+    half : array_like, shape (n, 2)
+        Half-sizes of the undeformed particle domains [m].
+    F : array_like, shape (n, 4), optional
+        Deformation gradients (F11, F12, F21, F22); identity by default.
+
+    Returns
+    -------
+    dict
+        ``node_i``, ``node_j`` (int64) and ``w`` [-], ``gx``, ``gy`` [1/m],
+        each shaped (n, K) with K = 4 (mpm), 9 (ugimp) or 4 n^2 (gauss n).
+        Node indices are those of the box and may be -1 or nx + 1 / ny + 1
+        on the padding.  Entries of the same node are not merged.
+    """
+    kind, gn = parse_interp(interp)
+    p = _rows(pos, 2, "pos")
+    n = p.shape[1]
+    hh = _rows(half, 2, "half", n)
+    if F is None:
+        f = np.zeros((4, n))
+        f[0] = f[3] = 1.0
+    else:
+        f = _rows(F, 4, "F", n)
+    K = int(lib.mpm_interp_entries(kind, gn))
+    if K < 0:
+        raise InvalidInputError(f"interp: {interp!r} rejected by the C core")
+    ni = np.zeros((n, K), dtype=np.int64)
+    nj = np.zeros((n, K), dtype=np.int64)
+    w, gx, gy = (np.zeros((n, K)) for _ in range(3))
+    ctx = context()
+    _check(lib.mpm_interp_weights(
+        ctx, grid.spec(), kind, gn, n, c_double_ptr(p), c_double_ptr(hh), c_double_ptr(f),
+        ffi.from_buffer("int64_t[]", ni), ffi.from_buffer("int64_t[]", nj),
+        c_double_ptr(w), c_double_ptr(gx), c_double_ptr(gy)), ctx)
+    return {"node_i": ni, "node_j": nj, "w": w, "gx": gx, "gy": gy}

@@ -1,0 +1,119 @@
+"""Material descriptions and the name -> C kind registry.
+
+A material is a Python object holding its parameters; ``c_params()`` gives the
+array handed to ``mpm_sim_add_material`` in the order of the registry entry.
+New constitutive models register themselves with :func:`register`.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._core import InvalidInputError, lib
+
+__all__ = ["Material", "Elastic", "register", "REGISTRY", "from_dict"]
+
+
+@dataclass(frozen=True)
+class Kind:
+    """Registry entry: C enum value, parameter names sent to C, Python class."""
+    name: str
+    c_kind: int
+    param_names: tuple
+    cls: type
+    n_state: int = 0
+
+
+REGISTRY = {}
+
+
+def register(name, c_kind, param_names, n_state=0):
+    """Class decorator: register a material class under ``name``."""
+    def deco(cls):
+        REGISTRY[name] = Kind(name, int(c_kind), tuple(param_names), cls, int(n_state))
+        cls.kind = name
+        return cls
+    return deco
+
+
+class Material:
+    """Base class: a constitutive model plus a density.
+
+    Subclasses define their parameters as attributes named in the registry
+    entry, and ``rho`` [kg/m^3], used to give particles mass = rho * area.
+    """
+
+    kind = None
+    rho = None
+
+    @property
+    def entry(self):
+        return REGISTRY[self.kind]
+
+    def c_params(self):
+        """Parameters for C, as float64 array in registry order."""
+        return np.array([float(getattr(self, p)) for p in self.entry.param_names],
+                        dtype=np.float64)
+
+    def as_dict(self):
+        d = {"kind": self.kind, "rho": self.rho}
+        d.update({p: getattr(self, p) for p in self.entry.param_names})
+        return d
+
+
+@register("elastic", lib.MPM_MAT_ELASTIC, ("E", "nu"))
+class Elastic(Material):
+    """Linear isotropic elasticity (plane strain).
+
+    Parameters
+    ----------
+    E : float
+        Young's modulus [Pa], > 0.
+    nu : float
+        Poisson's ratio [-], in (-1, 0.5).
+    rho : float
+        Density [kg/m^3], > 0.
+
+    Range checks on E and nu are done by the C core when the material is
+    added to a simulation (``Scene.build``); ``rho`` is checked here.
+    """
+
+    def __init__(self, E, nu, rho):
+        self.E = float(E)
+        self.nu = float(nu)
+        self.rho = _positive(rho, "rho")
+
+    def __repr__(self):
+        return f"Elastic(E={self.E!r}, nu={self.nu!r}, rho={self.rho!r})"
+
+    def wave_speed(self):
+        """P-wave speed in plane strain, sqrt(E (1-nu) / ((1+nu)(1-2nu) rho)) [m/s]."""
+        E, nu = self.E, self.nu
+        return float(np.sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * self.rho)))
+
+
+def _positive(value, name):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name}: expected a number, got {value!r}") from None
+    if not (np.isfinite(v) and v > 0):
+        raise InvalidInputError(f"{name}: must be > 0, got {value!r}")
+    return v
+
+
+def from_dict(d, where="material"):
+    """Build a material from a mapping with a ``kind`` key (default "elastic")."""
+    d = dict(d)
+    kind = d.pop("kind", "elastic")
+    if kind not in REGISTRY:
+        raise InvalidInputError(f"{where}.kind: unknown material kind {kind!r} "
+                                f"(known: {', '.join(sorted(REGISTRY))})")
+    entry = REGISTRY[kind]
+    allowed = set(entry.param_names) | {"rho"}
+    for key in d:
+        if key not in allowed:
+            raise InvalidInputError(f"{where}: unknown key {key!r} for kind {kind!r}")
+    missing = allowed - set(d)
+    if missing:
+        raise InvalidInputError(f"{where}: missing {', '.join(sorted(missing))}")
+    return entry.cls(**d)

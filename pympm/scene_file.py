@@ -1,0 +1,111 @@
+"""TOML scene files.
+
+::
+
+    [grid]      origin = [0, 0], h, nx, ny
+    [grid.bc]   xmin/xmax/ymin/ymax (or left/right/bottom/top) = "free"|"fixed"|"slip"
+    [solver]    interp, scheme, dt, pic, gravity, damping, mass_tol, threads
+    [[material]] name, kind = "elastic", E, nu, rho
+    [[body]]    shape = "rectangle" (x0, y0, x1, y1) | "disk" (cx, cy, r)
+                | "polygon" (vertices), ppc, material (a name), velocity, stress, id
+    [run]       t_end or steps, every, output, stop_ratio, max_energy_growth
+
+Unknown keys raise InvalidInputError naming the key.
+"""
+import tomllib
+
+from . import geometry
+from ._core import InvalidInputError
+from .grid import Grid
+from .materials import from_dict
+from .sim import Scene
+
+__all__ = ["load_scene", "scene_from_dict"]
+
+TOP = {"grid", "solver", "material", "body", "run"}
+GRID = {"origin", "h", "nx", "ny", "bc"}
+SOLVER = {"interp", "scheme", "dt", "pic", "gravity", "damping", "mass_tol", "threads", "n_state"}
+RUN = {"t_end", "steps", "every", "output", "stop_ratio", "max_energy_growth"}
+SHAPES = {"rectangle": ("x0", "y0", "x1", "y1"), "disk": ("cx", "cy", "r"),
+          "polygon": ("vertices",)}
+BODY_COMMON = {"shape", "ppc", "material", "velocity", "stress", "id"}
+
+
+def _keys(table, allowed, where):
+    if not isinstance(table, dict):
+        raise InvalidInputError(f"{where}: expected a table")
+    for key in table:
+        if key not in allowed:
+            raise InvalidInputError(f"{where}: unknown key {key!r} "
+                                    f"(allowed: {', '.join(sorted(allowed))})")
+
+
+def _need(table, key, where):
+    if key not in table:
+        raise InvalidInputError(f"{where}: missing key {key!r}")
+    return table[key]
+
+
+def load_scene(path):
+    """Read a TOML scene file.
+
+    Returns
+    -------
+    scene : Scene
+    run_options : dict
+        The ``[run]`` table (t_end or steps, every, output, ...).
+    """
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidInputError(f"{path}: invalid TOML: {exc}") from None
+    return scene_from_dict(data)
+
+
+def scene_from_dict(data):
+    """Build (Scene, run_options) from the parsed TOML mapping."""
+    _keys(data, TOP, "scene")
+    g = _need(data, "grid", "scene")
+    _keys(g, GRID, "grid")
+    grid = Grid(g.get("origin", (0.0, 0.0)), _need(g, "h", "grid"), _need(g, "nx", "grid"),
+                _need(g, "ny", "grid"), g.get("bc"))
+
+    s = dict(_need(data, "solver", "scene"))
+    _keys(s, SOLVER, "solver")
+    dt = _need(s, "dt", "solver")
+    del s["dt"]
+    scene = Scene(grid, dt=dt, **s)
+
+    materials = {}
+    for i, m in enumerate(data.get("material", [])):
+        where = f"material[{i}]"
+        m = dict(m)
+        name = _need(m, "name", where)
+        del m["name"]
+        if name in materials:
+            raise InvalidInputError(f"{where}.name: duplicate material name {name!r}")
+        materials[name] = scene.add_material(from_dict(m, where))
+
+    for i, b in enumerate(data.get("body", [])):
+        where = f"body[{i}]"
+        shape = _need(b, "shape", where)
+        if shape not in SHAPES:
+            raise InvalidInputError(f"{where}.shape: unknown shape {shape!r} "
+                                    f"(known: {', '.join(SHAPES)})")
+        _keys(b, BODY_COMMON | set(SHAPES[shape]), where)
+        mname = _need(b, "material", where)
+        if mname not in materials:
+            raise InvalidInputError(f"{where}.material: unknown material {mname!r}")
+        args = [_need(b, k, where) for k in SHAPES[shape]]
+        ps = getattr(geometry, shape)(*args, h=grid.h, ppc=b.get("ppc", 2), origin=grid.origin)
+        if len(ps) == 0:
+            raise InvalidInputError(f"{where}: the shape holds no particles")
+        scene.add_particles(ps, materials[mname], velocity=b.get("velocity", (0.0, 0.0)),
+                            stress=b.get("stress"), body=b.get("id", i))
+
+    run = dict(data.get("run", {}))
+    _keys(run, RUN, "run")
+    if "t_end" in run and "steps" in run:
+        raise InvalidInputError("run: give t_end or steps, not both")
+    return scene, run

@@ -1,0 +1,581 @@
+"""Scenes (what to simulate) and Simulations (the C state and its views)."""
+import warnings
+
+import numpy as np
+
+from ._core import (InvalidInputError, _check, as_f64, c_double_ptr,
+                    context, error_from, ffi, lib, make_view)
+from .geometry import ParticleSet
+from .grid import Grid, interp_name, parse_interp, parse_scheme, scheme_name
+from .materials import REGISTRY, Material
+
+__all__ = ["Scene", "Simulation", "NotSettledWarning"]
+
+# name -> (mpm_field, read-only in Python)
+FIELDS = {
+    "pos": (lib.MPM_FIELD_POS, False),
+    "vel": (lib.MPM_FIELD_VEL, False),
+    "mass": (lib.MPM_FIELD_MASS, False),
+    "vol0": (lib.MPM_FIELD_VOL0, False),
+    "half0": (lib.MPM_FIELD_HALF0, False),
+    "F": (lib.MPM_FIELD_F, False),
+    "stress": (lib.MPM_FIELD_STRESS, False),
+    "material": (lib.MPM_FIELD_MATERIAL, True),
+    "body": (lib.MPM_FIELD_BODY, True),
+    "state": (lib.MPM_FIELD_STATE, False),
+}
+GRID_FIELDS = {
+    "mass": lib.MPM_GRID_MASS,
+    "momentum": lib.MPM_GRID_MOMENTUM,
+    "force": lib.MPM_GRID_FORCE,
+    "fint": lib.MPM_GRID_FINT,
+}
+TYPESTR = {lib.MPM_DTYPE_F64: ("<f8", 8), lib.MPM_DTYPE_I32: ("<i4", 4)}
+PHASES = ("bin", "stencil", "p2g", "grid", "g2p", "other")
+SOLVER_KEYS = ("interp", "scheme", "dt", "pic", "gravity", "damping", "mass_tol", "threads")
+
+
+class NotSettledWarning(RuntimeWarning):
+    """``Simulation.settle`` reached max_steps before the kinetic energy ratio fell below tol."""
+
+
+def _solver_spec(d):
+    """Solver dict (names as in Scene) -> new ``mpm_solver_spec *``."""
+    unknown = set(d) - set(SOLVER_KEYS)
+    if unknown:
+        raise InvalidInputError(f"solver: unknown parameter(s) {', '.join(sorted(unknown))}")
+    s = ffi.new("mpm_solver_spec *")
+    s.interp, s.gauss_n = parse_interp(d["interp"])
+    s.scheme = parse_scheme(d["scheme"])
+    for key in ("dt", "pic", "damping", "mass_tol"):
+        try:
+            setattr(s, key, float(d[key]))
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{key}: expected a number, got {d[key]!r}") from None
+    g = np.asarray(d["gravity"], dtype=np.float64)
+    if g.shape != (2,):
+        raise InvalidInputError(f"gravity: expected (gx, gy), got {d['gravity']!r}")
+    s.gravity[0], s.gravity[1] = float(g[0]), float(g[1])
+    t = d["threads"]
+    if int(t) != t or int(t) < 0:
+        raise InvalidInputError(f"threads: expected an integer >= 0, got {t!r}")
+    s.threads = int(t)
+    return s
+
+
+def _solver_dict(s):
+    return {"interp": interp_name(s.interp, s.gauss_n), "scheme": scheme_name(s.scheme),
+            "dt": s.dt, "pic": s.pic, "gravity": (s.gravity[0], s.gravity[1]),
+            "damping": s.damping, "mass_tol": s.mass_tol, "threads": int(s.threads)}
+
+
+def _per_particle(value, pos, ncomp, name):
+    """Constant, (n, ncomp) array or callable pos (n, 2) -> (n, ncomp) array."""
+    n = pos.shape[0]
+    if value is None:
+        return np.zeros((n, ncomp))
+    if callable(value):
+        value = value(pos.copy())
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape == (ncomp,):
+        arr = np.broadcast_to(arr, (n, ncomp))
+    return as_f64(arr, (n, ncomp), name)
+
+
+class Scene:
+    """Grid, solver settings, materials and particle bodies, before allocation.
+
+    Parameters
+    ----------
+    grid : Grid
+    interp : str, default "mpm"
+        "mpm", "ugimp" or "gauss1".."gauss4".
+    scheme : str, default "usf"
+        "usf", "usl" or "musl".
+    dt : float
+        Time step [s], > 0 (keyword, required).
+    pic : float, default 0
+        PIC fraction of the particle velocity update [-], 0 = FLIP.
+    gravity : (float, float), default (0, 0)
+        Body force per unit mass [m/s^2].
+    damping : float, default 0
+        Local (Cundall) damping coefficient [-], in [0, 1).
+    mass_tol : float, default 1e-3
+        Nodes lighter than mass_tol * mean particle mass get no force [-].
+    threads : int, default 0
+        OpenMP threads, 0 = the OpenMP default.
+    n_state : int, default 0
+        State variables per particle (at least what the materials need).
+
+    Numeric ranges are checked by the C core in :meth:`build`.
+    """
+
+    def __init__(self, grid, interp="mpm", scheme="usf", *, dt, pic=0.0, gravity=(0.0, 0.0),
+                 damping=0.0, mass_tol=1e-3, threads=0, n_state=0):
+        if not isinstance(grid, Grid):
+            raise InvalidInputError(f"grid: expected a pympm.Grid, got {type(grid).__name__}")
+        self.grid = grid
+        self.solver = {"interp": interp, "scheme": scheme, "dt": dt, "pic": pic,
+                       "gravity": tuple(gravity), "damping": damping,
+                       "mass_tol": mass_tol, "threads": threads}
+        _solver_spec(self.solver)  # names and types now, ranges in build()
+        if int(n_state) != n_state or n_state < 0:
+            raise InvalidInputError(f"n_state: expected an integer >= 0, got {n_state!r}")
+        self.n_state = int(n_state)
+        self.materials = []
+        self.bodies = []
+
+    def add_material(self, material):
+        """Register a material; returns its id (index in the order added).
+
+        Adding the same object twice returns the id it already has.
+        """
+        if not isinstance(material, Material) or material.kind not in REGISTRY:
+            raise InvalidInputError(f"material: expected a registered pympm material, "
+                                    f"got {material!r}")
+        for i, m in enumerate(self.materials):
+            if m is material:
+                return i
+        self.materials.append(material)
+        return len(self.materials) - 1
+
+    def add_particles(self, particles, material, velocity=(0.0, 0.0), stress=None, body=0):
+        """Add a body of particles.
+
+        Parameters
+        ----------
+        particles : ParticleSet
+        material : Material or int
+            A material (added if new) or the id from :meth:`add_material`.
+        velocity : (vx, vy), array (n, 2) or callable pos (n, 2) -> (n, 2)
+            Initial velocity [m/s].
+        stress : array (n, 4), (4,) or callable pos -> (n, 4), optional
+            Initial Cauchy stress xx, yy, zz, xy [Pa]; zero by default.
+        body : int, default 0
+            Body id stored with the particles.
+
+        Returns
+        -------
+        slice
+            The indices of these particles in the simulation.
+        """
+        if not isinstance(particles, ParticleSet):
+            raise InvalidInputError(f"particles: expected a ParticleSet, got {type(particles).__name__}")
+        if isinstance(material, Material):
+            mid = self.add_material(material)
+        elif isinstance(material, (int, np.integer)) and 0 <= material < len(self.materials):
+            mid = int(material)
+        else:
+            raise InvalidInputError(f"material: unknown material {material!r}")
+        if int(body) != body:
+            raise InvalidInputError(f"body: expected an integer, got {body!r}")
+        vel = _per_particle(velocity, particles.pos, 2, "velocity")
+        sig = _per_particle(stress, particles.pos, 4, "stress")
+        start = sum(len(b["particles"]) for b in self.bodies)
+        self.bodies.append({"particles": particles, "material": mid, "vel": vel,
+                            "stress": sig, "body": int(body)})
+        return slice(start, start + len(particles))
+
+    @property
+    def n(self):
+        """Number of particles added so far."""
+        return sum(len(b["particles"]) for b in self.bodies)
+
+    def build(self):
+        """Allocate the C simulation, write all fields and check them.
+
+        Returns
+        -------
+        Simulation
+
+        Raises
+        ------
+        InvalidInputError
+            A grid, solver or material parameter is out of range.
+        BoundsError, JacobianError, NonFiniteError
+            From ``mpm_sim_check``.
+        """
+        n_state = max([self.n_state] + [m.entry.n_state for m in self.materials])
+        sim = Simulation._alloc(self.grid, _solver_spec(self.solver), self.n, n_state)
+        for m in self.materials:
+            sim._add_material(m)
+        if self.bodies:
+            cat = lambda key: np.concatenate([b[key] for b in self.bodies])  # noqa: E731
+            ps = [b["particles"] for b in self.bodies]
+            vol0 = np.concatenate([p.vol0 for p in ps])
+            rho = np.concatenate([np.full(len(b["particles"]), self.materials[b["material"]].rho)
+                                  for b in self.bodies])
+            sim.pos[...] = np.concatenate([p.pos for p in ps]).T
+            sim.vol0[0] = vol0
+            sim.half0[...] = np.concatenate([p.half0 for p in ps]).T
+            sim.mass[0] = rho * vol0
+            sim.vel[...] = cat("vel").T
+            sim.stress[...] = cat("stress").T
+            sim._field("material", writeable=True)[0] = np.concatenate(
+                [np.full(len(b["particles"]), b["material"], np.int32) for b in self.bodies])
+            sim._field("body", writeable=True)[0] = np.concatenate(
+                [np.full(len(b["particles"]), b["body"], np.int32) for b in self.bodies])
+        sim.check()
+        return sim
+
+
+@ffi.def_extern(error=1)
+def _pympm_run_callback(user, step, time):
+    """C -> Python trampoline for mpm_run_spec.callback (never raises)."""
+    runner = ffi.from_handle(user)
+    try:
+        return 1 if runner(int(step), float(time)) else 0
+    except BaseException as exc:  # stored and re-raised after mpm_sim_run
+        runner.exc = exc
+        return 1
+
+
+class _Runner:
+    """State of one mpm_sim_run call as seen by the callback."""
+
+    def __init__(self, sim, step0, total, callback, every, bar, writer):
+        self.sim, self.step0, self.total = sim, step0, total
+        self.callback, self.every, self.bar, self.writer = callback, every, bar, writer
+        self.exc = None
+        self.stopped = False
+
+    def __call__(self, step, time):
+        done = step - self.step0
+        if self.bar is not None:
+            self.bar.update(done, time)
+        if self.every and done % self.every == 0:
+            if self.writer is not None:
+                self.writer.write(self.sim)
+            if self.callback is not None and self.callback(self.sim, step, time):
+                self.stopped = True
+                return 1
+        return 0
+
+
+class Simulation:
+    """An allocated MPM simulation (built by :meth:`Scene.build`).
+
+    The particle fields are zero-copy numpy views of the C arrays, shaped
+    (ncomp, n): ``sim.pos[0]`` are the x coordinates and ``sim.pos.T`` gives
+    one row per particle.  Writing a view changes what C sees.  ``material``
+    and ``body`` are read-only.
+    """
+
+    def __init__(self):
+        raise TypeError("use Scene(...).build() to create a Simulation")
+
+    @classmethod
+    def _alloc(cls, grid, solver_spec, n, n_state):
+        self = object.__new__(cls)
+        self._ctx = context()
+        pp = ffi.new("mpm_sim **")
+        _check(lib.mpm_sim_alloc(self._ctx, grid.spec(), solver_spec, int(n), int(n_state), pp),
+               self._ctx)
+        self._ptr = ffi.gc(pp[0], lib.mpm_sim_free)
+        self._materials = []
+        return self
+
+    def _add_material(self, m):
+        params = m.c_params()
+        mid = ffi.new("int *")
+        _check(lib.mpm_sim_add_material(self._ctx, self._ptr, m.entry.c_kind,
+                                        c_double_ptr(params), len(params), mid), self._ctx)
+        self._materials.append(m)
+        return int(mid[0])
+
+    # ------------------------------------------------------------ views
+    def _field(self, name, writeable=None):
+        try:
+            fid, ro = FIELDS[name]
+        except KeyError:
+            raise InvalidInputError(f"field: unknown particle field {name!r}") from None
+        ptr = ffi.new("void **")
+        ncomp, stride, dtype = ffi.new("int64_t *"), ffi.new("int64_t *"), ffi.new("int *")
+        _check(lib.mpm_sim_field(self._ptr, fid, ptr, ncomp, stride, dtype), self._ctx)
+        typestr, size = TYPESTR[dtype[0]]
+        readonly = ro if writeable is None else not writeable
+        return make_view(self, ptr[0], (ncomp[0], self.n), (stride[0] * size, size),
+                         typestr, readonly)
+
+    pos = property(lambda self: self._field("pos"), doc="Positions (2, n) [m].")
+    vel = property(lambda self: self._field("vel"), doc="Velocities (2, n) [m/s].")
+    mass = property(lambda self: self._field("mass"), doc="Masses (1, n) [kg/m].")
+    vol0 = property(lambda self: self._field("vol0"), doc="Initial areas (1, n) [m^2].")
+    half0 = property(lambda self: self._field("half0"),
+                     doc="Initial domain half-sizes (2, n) [m].")
+    F = property(lambda self: self._field("F"),
+                 doc="Deformation gradients (4, n): F11, F12, F21, F22 [-].")
+    stress = property(lambda self: self._field("stress"),
+                      doc="Cauchy stress (4, n): xx, yy, zz, xy [Pa].")
+    state = property(lambda self: self._field("state"),
+                     doc="Material state variables (n_state, n).")
+    material = property(lambda self: self._field("material"),
+                        doc="Material ids (1, n), int32, read-only.")
+    body = property(lambda self: self._field("body"), doc="Body ids (1, n), int32, read-only.")
+
+    def fields(self):
+        """All particle fields as a dict name -> view (see the properties)."""
+        return {name: self._field(name) for name in FIELDS}
+
+    def snapshot(self):
+        """Copies of all particle fields plus ``time`` and ``step``."""
+        snap = {name: np.array(v) for name, v in self.fields().items()}
+        snap["time"], snap["step"] = self.time, self.step
+        return snap
+
+    def grid_field(self, name):
+        """Nodal field of the last step or :meth:`map`, a read-only view (ncomp, nyn, nxn).
+
+        ``name`` is "mass" [kg/m], "momentum" [kg/s], "force" or "fint" [N/m].
+        Node (i, j) of the box is at column i + pad, row j + pad; see
+        :meth:`grid_nodes` for the coordinates.
+        """
+        if name not in GRID_FIELDS:
+            raise InvalidInputError(f"name: unknown grid field {name!r} "
+                                    f"(known: {', '.join(GRID_FIELDS)})")
+        ptr = ffi.new("double **")
+        vals = [ffi.new("int64_t *") for _ in range(5)]
+        _check(lib.mpm_sim_grid_field(self._ptr, GRID_FIELDS[name], ptr, *vals), self._ctx)
+        ncomp, stride, nxn, nyn, _pad = (int(v[0]) for v in vals)
+        return make_view(self, ptr[0], (ncomp, nyn, nxn), (stride * 8, nxn * 8, 8), "<f8",
+                         readonly=True)
+
+    def grid_nodes(self):
+        """Node coordinates of the grid fields, padding included.
+
+        Returns
+        -------
+        x : ndarray, shape (nxn,)
+        y : ndarray, shape (nyn,)
+            [m]
+        """
+        ptr = ffi.new("double **")
+        vals = [ffi.new("int64_t *") for _ in range(5)]
+        _check(lib.mpm_sim_grid_field(self._ptr, lib.MPM_GRID_MASS, ptr, *vals), self._ctx)
+        _, _, nxn, nyn, pad = (int(v[0]) for v in vals)
+        g = self.grid
+        x = g.origin[0] + (np.arange(nxn) - pad) * g.h
+        y = g.origin[1] + (np.arange(nyn) - pad) * g.h
+        return x, y
+
+    # ------------------------------------------------------------ scalars
+    @property
+    def n(self):
+        """Number of particles."""
+        return int(lib.mpm_sim_particle_count(self._ptr))
+
+    @property
+    def n_state(self):
+        return int(lib.mpm_sim_state_count(self._ptr))
+
+    @property
+    def time(self):
+        """Simulated time [s]."""
+        return float(lib.mpm_sim_time(self._ptr))
+
+    @property
+    def step(self):
+        """Steps taken since the start."""
+        return int(lib.mpm_sim_step(self._ptr))
+
+    def set_time(self, time, step):
+        """Reset the clock (time [s], step count)."""
+        lib.mpm_sim_set_time(self._ptr, float(time), int(step))
+
+    @property
+    def grid(self):
+        """The Grid (as the C core holds it)."""
+        s = ffi.new("mpm_grid_spec *")
+        _check(lib.mpm_sim_get_grid(self._ptr, s), self._ctx)
+        return Grid.from_spec(s)
+
+    @property
+    def solver(self):
+        """Solver settings as a dict (interp, scheme, dt, pic, gravity, damping, mass_tol, threads)."""
+        s = ffi.new("mpm_solver_spec *")
+        _check(lib.mpm_sim_get_solver(self._ptr, s), self._ctx)
+        return _solver_dict(s)
+
+    def set_solver(self, **changes):
+        """Change solver settings between runs, e.g. ``sim.set_solver(dt=1e-4, damping=0.1)``."""
+        d = self.solver
+        unknown = set(changes) - set(SOLVER_KEYS)
+        if unknown:
+            raise InvalidInputError(f"set_solver: unknown parameter(s) {', '.join(sorted(unknown))}")
+        d.update(changes)
+        _check(lib.mpm_sim_set_solver(self._ctx, self._ptr, _solver_spec(d)), self._ctx)
+
+    @property
+    def materials(self):
+        return list(self._materials)
+
+    def params(self):
+        """JSON-ready description: grid, solver, materials, particle count."""
+        s = self.solver
+        s["gravity"] = list(s["gravity"])
+        return {"grid": self.grid.as_dict(), "solver": s,
+                "materials": [m.as_dict() for m in self._materials],
+                "n_particles": self.n, "n_state": self.n_state}
+
+    # ------------------------------------------------------------ actions
+    def check(self):
+        """Validate the particle data (``mpm_sim_check``)."""
+        _check(lib.mpm_sim_check(self._ctx, self._ptr), self._ctx)
+
+    def map(self):
+        """Map particles to the grid without advancing (see :meth:`grid_field`)."""
+        _check(lib.mpm_sim_map(self._ctx, self._ptr), self._ctx)
+
+    def energy(self):
+        """Energies [J/m], momentum (2,) [kg/s] and mass [kg/m] of the particles."""
+        e = ffi.new("mpm_energy *")
+        _check(lib.mpm_sim_energy(self._ctx, self._ptr, e), self._ctx)
+        return {"kinetic": e.kinetic, "strain": e.strain, "gravity": e.gravity,
+                "momentum": np.array([e.momentum[0], e.momentum[1]]), "mass": e.mass}
+
+    def timing(self):
+        """Wall time per phase [s] since the last reset, plus counters."""
+        t = ffi.new("mpm_timing *")
+        lib.mpm_sim_timing(self._ptr, t)
+        d = {p: t.seconds[i] for i, p in enumerate(PHASES)}
+        d["total"] = sum(t.seconds[i] for i in range(len(PHASES)))
+        d.update(steps=int(t.steps), active_nodes=int(t.active_nodes),
+                 serial_steps=int(t.serial_steps))
+        return d
+
+    def timing_reset(self):
+        lib.mpm_sim_timing_reset(self._ptr)
+
+    def run(self, steps, every=0, callback=None, progress=None, stop_ratio=0.0,
+            max_energy_growth=0.0, output=None):
+        """Advance ``steps`` time steps.
+
+        Parameters
+        ----------
+        steps : int
+            Steps to take, >= 0.
+        every : int, default 0
+            Call ``callback``, write ``output`` and test ``stop_ratio`` and
+            ``max_energy_growth`` every ``every`` steps; 0 = never.
+        callback : callable(sim, step, time) -> bool, optional
+            Returning True stops the run (normally, no exception).  An
+            exception raised inside is re-raised after the C run returns.
+        progress : bool or None
+            Text progress bar on stderr when stderr is a TTY (False: never).
+        stop_ratio : float, default 0
+            > 0: stop once kinetic < stop_ratio * strain energy.
+        max_energy_growth : float, default 0
+            > 0: raise UnstableError when the energy grows past this factor.
+        output : str or path-like, optional
+            HDF5 file (plus ``.xdmf`` sidecar): the initial state, every
+            ``every`` steps, and the final state (also after a failure).
+
+        Returns
+        -------
+        int
+            Steps taken (fewer than ``steps`` if stopped early).
+
+        Raises
+        ------
+        BoundsError, JacobianError, NonFiniteError, ConvergenceError,
+        UnstableError, InvalidInputError
+            From the C core; ``.step`` and ``.particle`` say where.
+        """
+        if int(steps) != steps or steps < 0:
+            raise InvalidInputError(f"steps: expected an integer >= 0, got {steps!r}")
+        if int(every) != every or every < 0:
+            raise InvalidInputError(f"every: expected an integer >= 0, got {every!r}")
+        steps, every = int(steps), int(every)
+        if callback is not None and not callable(callback):
+            raise InvalidInputError("callback: must be callable(sim, step, time)")
+        if callback is not None and every == 0:
+            raise InvalidInputError("every: a callback needs every > 0")
+        if stop_ratio and every == 0:
+            raise InvalidInputError("every: stop_ratio is tested every `every` steps; set every > 0")
+        if max_energy_growth and every == 0:
+            raise InvalidInputError("every: max_energy_growth is tested every `every` steps; "
+                                    "set every > 0")
+
+        from .io import RunWriter
+        from .progress import ProgressBar
+        bar = ProgressBar(steps, progress) if progress is not False else None
+        if bar is not None and not bar.enabled:
+            bar = None
+        writer = RunWriter(output, self) if output is not None else None
+        step0 = self.step
+        c_every = every
+        if bar is not None and every == 0:
+            c_every = max(1, steps // 200)
+        runner = _Runner(self, step0, steps, callback, every, bar, writer)
+        handle = ffi.new_handle(runner)
+        spec = ffi.new("mpm_run_spec *")
+        spec.n_steps = steps
+        spec.every = c_every
+        if c_every and (callback is not None or writer is not None or bar is not None):
+            spec.callback = lib._pympm_run_callback
+            spec.user = handle
+        spec.stop_ratio = float(stop_ratio)
+        spec.max_energy_growth = float(max_energy_growth)
+        done = ffi.new("int64_t *", 0)
+        status = lib.MPM_OK
+        try:
+            if writer is not None:
+                writer.write(self)
+            status = lib.mpm_sim_run(self._ctx, self._ptr, spec, done)
+            if runner.exc is not None:
+                raise runner.exc
+            if status == lib.MPM_EINTR and runner.stopped:
+                status = lib.MPM_OK
+            err = error_from(status, self._ctx) if status != lib.MPM_OK else None
+            if writer is not None:
+                last = writer._snaps[-1][0] if writer._snaps else None
+                if err is not None or last != f"{self.step:06d}":
+                    writer.write(self, status="ok" if err is None else type(err).__name__)
+            if err is not None:
+                raise err
+        finally:
+            if bar is not None:
+                bar.close(self.step - step0, self.time)
+            if writer is not None:
+                writer.close()
+        del handle
+        return int(done[0])
+
+    def run_until(self, t_end, **kwargs):
+        """Run to time ``t_end`` [s]: round((t_end - time) / dt) steps; see :meth:`run`."""
+        dt = self.solver["dt"]
+        steps = int(round((float(t_end) - self.time) / dt))
+        if steps < 0:
+            raise InvalidInputError(f"t_end: {t_end} is before the current time {self.time}")
+        return self.run(steps, **kwargs)
+
+    def settle(self, tol=1e-6, max_steps=100000, every=100, damping=0.5, **kwargs):
+        """Damp the motion to a quasi-static state.
+
+        Runs with local damping ``damping`` until kinetic < tol * strain
+        energy (tested every ``every`` steps) or ``max_steps``; then restores
+        the damping.  Warns with NotSettledWarning if not settled.
+
+        Returns
+        -------
+        int
+            Steps taken.
+        """
+        old = self.solver["damping"]
+        self.set_solver(damping=damping)
+        try:
+            done = self.run(max_steps, every=every, stop_ratio=tol, **kwargs)
+        finally:
+            self.set_solver(damping=old)
+        if done >= max_steps:
+            e = self.energy()
+            warnings.warn(f"settle: not settled after {done} steps (kinetic {e['kinetic']:.3g} "
+                          f"vs tol * strain {tol * e['strain']:.3g} J/m)", NotSettledWarning,
+                          stacklevel=2)
+        return done
+
+    def __repr__(self):
+        s = self.solver
+        return (f"<pympm.Simulation n={self.n} interp={s['interp']} scheme={s['scheme']} "
+                f"dt={s['dt']:.3g} step={self.step} time={self.time:.6g}>")
+
