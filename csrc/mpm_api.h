@@ -193,6 +193,14 @@ mpm_status mpm_sim_map(mpm_ctx *ctx, mpm_sim *sim);
  *         MPM_ENOCONV, MPM_EINTR, MPM_EUNSTABLE, MPM_ENOMEM. */
 mpm_status mpm_sim_run(mpm_ctx *ctx, mpm_sim *sim, const mpm_run_spec *run, int64_t *done);
 
+/* Material-point driver: apply the homogeneous velocity gradient L
+ * (row-major L11, L12, L21, L22 [1/s]) to every particle for n_steps steps of
+ * the solver's dt, through the same F and stress update as a time step
+ * (seed Eqs. 20-27), without moving the particles or touching the grid.
+ * For element tests and objectivity checks.
+ * @return MPM_OK, MPM_EINVAL, MPM_EJACOBIAN, MPM_ENONFINITE, MPM_ENOCONV. */
+mpm_status mpm_sim_drive(mpm_ctx *ctx, mpm_sim *sim, const double *L, int64_t n_steps);
+
 /* Energies and momentum of the particles. */
 mpm_status mpm_sim_energy(mpm_ctx *ctx, const mpm_sim *sim, mpm_energy *out);
 

@@ -426,6 +426,27 @@ class Simulation:
         """Map particles to the grid without advancing (see :meth:`grid_field`)."""
         _check(lib.mpm_sim_map(self._ctx, self._ptr), self._ctx)
 
+    def drive(self, L, steps):
+        """Material-point driver: apply a homogeneous velocity gradient.
+
+        Every particle's F and stress go through the same update as in a
+        time step (seed Eqs. 20-27) with the prescribed velocity gradient,
+        for `steps` steps of the solver's dt; positions, velocities and the
+        grid are not touched.  For element tests and objectivity checks.
+
+        Parameters
+        ----------
+        L : array_like, shape (2, 2)
+            Velocity gradient dv_i/dx_j [1/s].
+        steps : int
+            Number of steps of size ``solver["dt"]``.
+        """
+        L = np.ascontiguousarray(L, dtype=np.float64).reshape(-1)
+        if L.size != 4:
+            raise InvalidInputError("drive: L must be a 2 x 2 array")
+        _check(lib.mpm_sim_drive(self._ctx, self._ptr, ffi.from_buffer("double[]", L),
+                                 int(steps)), self._ctx)
+
     def energy(self):
         """Energies [J/m], momentum (2,) [kg/s] and mass [kg/m] of the particles."""
         e = ffi.new("mpm_energy *")

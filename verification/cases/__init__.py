@@ -1,0 +1,24 @@
+"""Verification cases: one module per case, each comparing pympm against a
+closed-form solution.  Every module in this folder must be listed here; a
+guard test fails on unregistered files.
+
+Each module provides ``Params`` (dataclass with defaults and units),
+``QUICK`` (overrides for a fast run), ``run(params) -> Result``,
+``exact(...)``, ``error(result) -> float`` and ``TOL`` (the error the test
+asserts at the default parameters), and may provide ``sweep(...)`` used by
+its notebook for convergence plots.
+"""
+import os
+
+CASES = [
+    "translation",   # rigid translation across cell boundaries
+    "rotation",      # rigid spin: objectivity of the stress update
+    "homogeneous",   # homogeneous deformation: grid-crossing internal force
+    "bar",           # axial vibration of a bar: convergence in h
+    "column",        # elastic column under self-weight
+]
+
+
+def quick():
+    """True when PYMPM_QUICK=1: notebooks and sweeps run at low resolution."""
+    return os.environ.get("PYMPM_QUICK", "") not in ("", "0")
