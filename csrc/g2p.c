@@ -6,7 +6,7 @@
 /* v_p += dt sum a_i N_ip (FLIP), blended with sum v_i N_ip (PIC);
  * x_p += dt sum v_i N_ip with v_i = pi_i / m_i (corrected Eq. 30). */
 MPM_INLINE int update_k(mpm_sim *s, const double *restrict aw, int64_t p, int with_stress,
-                        const int64_t K)
+                        int restencil, int *lost, int *moved, int r[4], const int64_t K)
 {
     mpm_particles *P = &s->p;
     const int64_t n = P->n;
@@ -30,11 +30,17 @@ MPM_INLINE int update_k(mpm_sim *s, const double *restrict aw, int64_t p, int wi
     P->pos[p] = x;
     P->pos[n + p] = y;
     if (!(isfinite(vx) && isfinite(vy) && isfinite(x) && isfinite(y))) return MPM_ENONFINITE;
-    if (!with_stress) return MPM_OK;
-    double L[4];
-    /* USL: the gradient of the updated velocity, (wx, wy) of aw */
-    mpm_gather_L(aw + 2, 4, K, sn, s->sgx + p * K, s->sgy + p * K, L);
-    return mpm_constitutive(s, p, L);
+    int st = MPM_OK;
+    if (with_stress) {
+        double L[4];
+        /* USL: the gradient of the updated velocity, (wx, wy) of aw */
+        mpm_gather_L(aw + 2, 4, K, sn, s->sgx + p * K, s->sgy + p * K, L);
+        st = mpm_constitutive(s, p, L);
+    }
+    /* The next step's stencil while the particle is in cache; a particle
+     * that left the grid is reported by the next step's own pass. */
+    if (restencil && mpm_bin_stencil(s, p, moved, r)) *lost = 1;
+    return st;
 }
 
 MPM_INLINE int stress_k(mpm_sim *s, const double *restrict v, int64_t p, const int64_t K)
@@ -44,27 +50,40 @@ MPM_INLINE int stress_k(mpm_sim *s, const double *restrict v, int64_t p, const i
     return mpm_constitutive(s, p, L);
 }
 
-mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
+mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress, int restencil)
 {
     const double *aw = s->g.aw;
     const int64_t K = s->K, n = s->p.n;
     mpm_fault fault = {-1, MPM_OK};
+    int lost = 0, moved = 0, reach[4] = {0, 0, 0, 0};
 #pragma omp parallel num_threads(s->nthreads)
     {
         mpm_fault mine = {-1, MPM_OK};
+        int ls = 0, mv = 0, r[4] = {0, 0, 0, 0};
 #pragma omp for schedule(static)
         for (int64_t p = 0; p < n; p++) {
             int st;
             switch (K) {
-            case 4: st = update_k(s, aw, p, with_stress, 4); break;
-            case 9: st = update_k(s, aw, p, with_stress, 9); break;
-            case 16: st = update_k(s, aw, p, with_stress, 16); break;
-            default: st = update_k(s, aw, p, with_stress, K); break;
+            case 4: st = update_k(s, aw, p, with_stress, restencil, &ls, &mv, r, 4); break;
+            case 9: st = update_k(s, aw, p, with_stress, restencil, &ls, &mv, r, 9); break;
+            case 16: st = update_k(s, aw, p, with_stress, restencil, &ls, &mv, r, 16); break;
+            default: st = update_k(s, aw, p, with_stress, restencil, &ls, &mv, r, K); break;
             }
             if (st != MPM_OK) mpm_fault_merge(&mine, (mpm_fault){p, st});
         }
 #pragma omp critical(mpm_fault_g2p)
-        mpm_fault_merge(&fault, mine);
+        {
+            mpm_fault_merge(&fault, mine);
+            lost |= ls;
+            moved |= mv;
+            for (int k = 0; k < 4; k++)
+                if (r[k] > reach[k]) reach[k] = r[k];
+        }
+    }
+    if (restencil && fault.p < 0 && !lost) {
+        s->stencil_valid = 1;
+        s->tiles_changed |= moved;
+        for (int k = 0; k < 4; k++) s->reach[k] = reach[k];
     }
     return fault;
 }

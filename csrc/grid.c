@@ -7,6 +7,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+void mpm_grid_layout(int *pad, int *tile)
+{
+    if (pad) *pad = MPM_PAD;
+    if (tile) *tile = MPM_TILE;
+}
+
 mpm_status mpm_grid_spec_check(mpm_ctx *ctx, const mpm_grid_spec *spec)
 {
     MPM_CHECK(ctx, spec != NULL, MPM_EINVAL, "grid spec is NULL");

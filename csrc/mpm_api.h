@@ -136,6 +136,9 @@ void mpm_ctx_errwhere(const mpm_ctx *ctx, int64_t *step, int64_t *particle);
 /* Fixed description of a status code. */
 const char *mpm_strerror(int status);
 const char *mpm_version(void);
+/* Ghost node layers around the box, and the edge of the tiles (in nodes)
+ * that particles are binned into each step. */
+void mpm_grid_layout(int *pad, int *tile);
 /* 1 if the library was built with OpenMP, else 0. */
 int mpm_openmp(void);
 

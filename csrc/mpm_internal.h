@@ -159,6 +159,10 @@ struct mpm_sim {
     int32_t *sn;              /* stencil node (padded linear index), n * K */
     double *sw, *sgx, *sgy;   /* weights and gradients, n * K */
     int serial;               /* this step runs the coloured loops serially */
+    int stencil_valid;        /* sn/sw/sgx/sgy and ptile match the current positions and F */
+    int tiles_changed;        /* some particle changed tile since the last sort */
+    int sorted;               /* perm and tile lists are valid for ptile */
+    int reach[4];             /* stencil reach measured with the stencils in sn */
     mpm_timing timing;
 };
 
@@ -185,8 +189,9 @@ void mpm_grid_update(mpm_sim *s);
 void mpm_grid_clear_momentum(mpm_sim *s);
 
 /* Grid to particle (g2p.c). */
-/* Particle velocity and position update. */
-mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress);
+/* Particle velocity and position update (USL: and the stress update).
+ * `restencil`: also compute the next step's tiles and stencils. */
+mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress, int restencil);
 /* Velocity gradient from vx, vy, then F and stress update. */
 mpm_fault mpm_g2p_stress(mpm_sim *s);
 

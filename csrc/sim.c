@@ -111,6 +111,7 @@ mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
             st = MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate work arrays for %lld particles",
                           (long long)n_particles);
         else {
+            for (size_t i = 0; i < N; i++) s->ptile[i] = -1;
             /* colour c's tiles are at most ceil(ntx/2) * ceil(nty/2) */
             const size_t q = T / 4 + (size_t)s->g.ntx + (size_t)s->g.nty + 1;
             free(s->ctiles[0]);
@@ -134,6 +135,7 @@ mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *s, const mpm_solver_spec *s
     mpm_interp_def d;
     MPM_TRY(mpm_interp_setup(ctx, &d, solver->interp, solver->gauss_n));
     if (d.K != s->K) MPM_TRY(stencil_alloc(ctx, s, d.K));
+    s->stencil_valid = 0;
     s->interp = d;
     s->solver = *solver;
     s->nthreads = threads_of(solver);

@@ -38,63 +38,12 @@ static mpm_status fault_status(mpm_ctx *ctx, const mpm_sim *s, mpm_fault f, cons
     }
 }
 
-mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
+/* Stable counting sort of the particles by tile into perm, with the
+ * non-empty tiles listed per colour (cost: particles + tiles). */
+static void sort_by_tile(mpm_sim *s)
 {
     mpm_grid *g = &s->g;
-    mpm_particles *P = &s->p;
-    const int64_t n = P->n, K = s->K;
-    double t0 = mpm_wtime();
-
-    /* One pass: home cell and tile of every particle, and its stencil
-     * (weights and gradients once per particle per step, reused by every
-     * transfer of the step). */
-    mpm_fault fault = {-1, MPM_OK};
-    const double ox = g->ox, oy = g->oy, ih = g->inv_h;
-    const double nxd = (double)g->nx, nyd = (double)g->ny;
-    int reach[4] = {s->interp.reach_lo, s->interp.reach_hi, s->interp.reach_lo,
-                    s->interp.reach_hi};
-    const int fixed = s->interp.reach_lo >= 0;
-    if (!fixed) reach[0] = reach[1] = reach[2] = reach[3] = 0;
-    const mpm_interp_def *d = &s->interp;
-#pragma omp parallel num_threads(s->nthreads)
-    {
-        mpm_fault mine = {-1, MPM_OK};
-        int r[4] = {0, 0, 0, 0};
-        double Fp[4] = {1.0, 0.0, 0.0, 1.0};
-#pragma omp for schedule(static)
-        for (int64_t p = 0; p < n; p++) {
-            const double x = P->pos[p], y = P->pos[n + p];
-            const double cx = floor((x - ox) * ih), cy = floor((y - oy) * ih);
-            if (!(cx >= 0.0 && cx < nxd && cy >= 0.0 && cy < nyd)) {
-                mpm_fault_merge(&mine, (mpm_fault){p, MPM_EBOUNDS});
-                s->ptile[p] = 0;
-                continue;
-            }
-            const int64_t hx = (int64_t)cx + MPM_PAD, hy = (int64_t)cy + MPM_PAD;
-            s->ptile[p] = (hy / MPM_TILE) * g->ntx + hx / MPM_TILE;
-            if (!fixed) {
-                Fp[0] = P->F[p];
-                Fp[1] = P->F[n + p];
-                Fp[2] = P->F[2 * n + p];
-                Fp[3] = P->F[3 * n + p];
-            }
-            if (mpm_interp_fill(d, g, x, y, P->half0[p], P->half0[n + p], Fp, hx, hy,
-                                s->sn + p * K, s->sw + p * K, s->sgx + p * K, s->sgy + p * K, r))
-                mpm_fault_merge(&mine, (mpm_fault){p, MPM_EBOUNDS});
-        }
-#pragma omp critical(mpm_reach)
-        {
-            mpm_fault_merge(&fault, mine);
-            if (!fixed)
-                for (int k = 0; k < 4; k++)
-                    if (r[k] > reach[k]) reach[k] = r[k];
-        }
-    }
-    if (fault.p >= 0) return fault_status(ctx, s, fault, "binning and the stencil computation");
-    double t1 = mpm_wtime();
-    s->timing.seconds[PH_STENCIL] += t1 - t0;
-
-    /* Stable counting sort by tile; non-empty tiles per colour. */
+    const int64_t n = s->p.n;
     memset(s->tile_count, 0, (size_t)g->ntiles * sizeof(int64_t));
     for (int64_t p = 0; p < n; p++) s->tile_count[s->ptile[p]]++;
     int64_t acc = 0;
@@ -114,6 +63,58 @@ mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
     }
     s->tile_start[g->ntiles] = acc;
     for (int64_t p = 0; p < n; p++) s->perm[s->tile_count[s->ptile[p]]++] = p;
+    s->sorted = 1;
+    s->tiles_changed = 0;
+}
+
+mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
+{
+    mpm_grid *g = &s->g;
+    mpm_particles *P = &s->p;
+    const int64_t n = P->n;
+    double t0 = mpm_wtime();
+
+    /* Home tile and stencil of every particle (weights and gradients once
+     * per particle per step, reused by every transfer of the step), unless
+     * the particle update of the previous step already computed them. */
+    if (!s->stencil_valid) {
+        mpm_fault fault = {-1, MPM_OK};
+        int reach[4] = {0, 0, 0, 0}, moved = 0;
+#pragma omp parallel num_threads(s->nthreads)
+        {
+            mpm_fault mine = {-1, MPM_OK};
+            int r[4] = {0, 0, 0, 0}, mv = 0;
+#pragma omp for schedule(static)
+            for (int64_t p = 0; p < n; p++)
+                if (mpm_bin_stencil(s, p, &mv, r)) mpm_fault_merge(&mine, (mpm_fault){p, MPM_EBOUNDS});
+#pragma omp critical(mpm_reach)
+            {
+                mpm_fault_merge(&fault, mine);
+                moved |= mv;
+                for (int k = 0; k < 4; k++)
+                    if (r[k] > reach[k]) reach[k] = r[k];
+            }
+        }
+        if (fault.p >= 0) {
+            s->sorted = 0;
+            return fault_status(ctx, s, fault, "binning and the stencil computation");
+        }
+        for (int k = 0; k < 4; k++) s->reach[k] = reach[k];
+        s->tiles_changed |= moved;
+    }
+    s->stencil_valid = 0; /* consumed by this step */
+    int reach[4];
+    if (s->interp.reach_lo >= 0) {
+        reach[0] = reach[2] = s->interp.reach_lo;
+        reach[1] = reach[3] = s->interp.reach_hi;
+    } else {
+        for (int k = 0; k < 4; k++) reach[k] = s->reach[k];
+    }
+    double t1 = mpm_wtime();
+    s->timing.seconds[PH_STENCIL] += t1 - t0;
+
+    /* Stable counting sort by tile, skipped while no particle changed tile. */
+    if (!s->sorted || s->tiles_changed) sort_by_tile(s);
     s->serial = (reach[0] + reach[1] > MPM_TILE) || (reach[2] + reach[3] > MPM_TILE);
     if (s->serial) s->timing.serial_steps++;
     int rmax = 0;
@@ -147,7 +148,7 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
         mpm_grid_update(s);
         t0 = mpm_wtime();
         s->timing.seconds[PH_GRID] += t0 - t1;
-        f = mpm_g2p_update(s, 0);
+        f = mpm_g2p_update(s, 0, 1);
         s->timing.seconds[PH_G2P] += mpm_wtime() - t0;
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle update");
         break;
@@ -158,7 +159,7 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
         mpm_grid_update(s);
         t0 = mpm_wtime();
         s->timing.seconds[PH_GRID] += t0 - t1;
-        f = mpm_g2p_update(s, 1);
+        f = mpm_g2p_update(s, 1, 1);
         s->timing.seconds[PH_G2P] += mpm_wtime() - t0;
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle and stress update");
         break;
@@ -172,7 +173,7 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
         mpm_grid_update(s);
         t0 = mpm_wtime();
         s->timing.seconds[PH_GRID] += t0 - t1;
-        f = mpm_g2p_update(s, 0);
+        f = mpm_g2p_update(s, 0, 0);
         t1 = mpm_wtime();
         s->timing.seconds[PH_G2P] += t1 - t0;
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle update");
@@ -196,6 +197,7 @@ mpm_status mpm_sim_map(mpm_ctx *ctx, mpm_sim *s)
 {
     MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
     MPM_TRY(mpm_sim_check(ctx, s));
+    s->stencil_valid = 0;
     MPM_TRY(mpm_step_prepare(ctx, s));
     mpm_p2g_mass_momentum(s, 1);
     mpm_p2g_internal_force(s);
@@ -217,6 +219,7 @@ mpm_status mpm_sim_run(mpm_ctx *ctx, mpm_sim *s, const mpm_run_spec *run, int64_
               "max_energy_growth = %g must be 0 (off) or greater than 1",
               run->max_energy_growth);
     MPM_TRY(mpm_sim_check(ctx, s));
+    s->stencil_valid = 0; /* the caller may have changed the particles */
     mpm_energy e0;
     MPM_TRY(mpm_sim_energy(ctx, s, &e0));
     for (int64_t k = 1; k <= run->n_steps; k++) {
@@ -247,6 +250,7 @@ mpm_status mpm_sim_run(mpm_ctx *ctx, mpm_sim *s, const mpm_run_spec *run, int64_
                     return MPM_OK;
                 }
             }
+            if (run->callback) s->stencil_valid = 0; /* it may change the particles */
             if (run->callback && run->callback(run->user, s->step, s->time) != 0)
                 return MPM_FAIL(ctx, MPM_EINTR, s->step, -1,
                                 "step %lld: the run callback asked to stop", (long long)s->step);

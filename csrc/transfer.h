@@ -120,4 +120,33 @@ MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4])
     return MPM_OK;
 }
 
+/* Home tile and stencil of particle p at its current position and F.
+ * Returns 0, or 1 if it (or its stencil) left the grid.  *moved is set when
+ * the particle changed tile; r[] collects the reach (schemes whose reach
+ * depends on F). */
+MPM_INLINE int mpm_bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
+{
+    const mpm_grid *g = &s->g;
+    const mpm_particles *P = &s->p;
+    const int64_t n = P->n, K = s->K;
+    const double x = P->pos[p], y = P->pos[n + p];
+    const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
+    if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
+    const int64_t hx = (int64_t)cx + MPM_PAD, hy = (int64_t)cy + MPM_PAD;
+    const int64_t t = (hy / MPM_TILE) * g->ntx + hx / MPM_TILE;
+    if (t != s->ptile[p]) {
+        s->ptile[p] = t;
+        *moved = 1;
+    }
+    double Fp[4] = {1.0, 0.0, 0.0, 1.0};
+    if (s->interp.reach_lo < 0) {
+        Fp[0] = P->F[p];
+        Fp[1] = P->F[n + p];
+        Fp[2] = P->F[2 * n + p];
+        Fp[3] = P->F[3 * n + p];
+    }
+    return mpm_interp_fill(&s->interp, g, x, y, P->half0[p], P->half0[n + p], Fp, hx, hy,
+                           s->sn + p * K, s->sw + p * K, s->sgx + p * K, s->sgy + p * K, r);
+}
+
 #endif /* MPM_TRANSFER_H */

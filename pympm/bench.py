@@ -71,7 +71,7 @@ def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf
     """
     if steps is None:
         steps = default_steps(particles, interp)
-    sim = bench_scene(particles, interp, scheme, threads).build()
+    sim = bench_scene(particles, interp, scheme, threads).build(sort=True)
     sim.run(WARMUP, progress=False)
     sim.timing_reset()
     t0 = time.perf_counter()

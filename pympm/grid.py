@@ -90,6 +90,30 @@ class Grid:
                                         "(use free, fixed, slip)")
             self.bc[key] = kind
 
+    def tile_order(self, pos):
+        """Permutation grouping particles by the tile of their home cell.
+
+        The core bins particles into tiles of ``mpm_grid_layout`` nodes
+        every step; storing them in this order makes the transfers walk
+        memory almost sequentially.  Stable: input order within a tile.
+
+        Parameters
+        ----------
+        pos : array_like, shape (n, 2)
+            Positions [m].
+
+        Returns
+        -------
+        numpy.ndarray of int64, shape (n,)
+        """
+        pad, tile = ffi.new("int *"), ffi.new("int *")
+        lib.mpm_grid_layout(pad, tile)
+        pos = np.asarray(pos, dtype=np.float64).reshape(-1, 2)
+        c = np.floor((pos - np.asarray(self.origin)) / self.h).astype(np.int64) + pad[0]
+        c = np.clip(c, 0, None) // tile[0]
+        ntx = (self.nx + 1 + 2 * pad[0] + tile[0] - 1) // tile[0]
+        return np.argsort(c[:, 1] * ntx + c[:, 0], kind="stable")
+
     @property
     def extent(self):
         """(xmin, xmax, ymin, ymax) of the box [m]."""
