@@ -30,12 +30,15 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
     d->gauss_n = interp == MPM_INTERP_GAUSS ? gauss_n : 0;
     d->K = mpm_interp_entries(interp, gauss_n);
     d->ngp = 0;
+    d->tp = interp == MPM_INTERP_MPM ? 2 : (interp == MPM_INTERP_UGIMP ? 3 : 0);
+    d->ni = d->tp ? 1 : d->K;
+    d->nd = d->tp ? 4 * d->tp : 3 * d->K;
     if (interp == MPM_INTERP_MPM) {
-        d->reach_lo = 0;  /* nodes home .. home + 1 */
-        d->reach_hi = 1;
-    } else if (interp == MPM_INTERP_UGIMP) {
-        d->reach_lo = 1;  /* nodes home - 1 .. home + 2 (domain width <= h) */
+        d->reach_lo = 0;  /* nodes home .. home + 1 (+ 1 where rounding puts x on the next cell) */
         d->reach_hi = 2;
+    } else if (interp == MPM_INTERP_UGIMP) {
+        d->reach_lo = 2;  /* nodes home - 1 .. home + 2 (domain width <= h), +1 for rounding */
+        d->reach_hi = 3;
     } else {
         d->reach_lo = d->reach_hi = -1; /* depends on F: measured each step */
         /* Gauss-Legendre points and weights on [-1, 1] (GSL); weights
@@ -72,6 +75,7 @@ mpm_status mpm_interp_weights(mpm_ctx *ctx, const mpm_grid_spec *grid, int inter
     MPM_TRY(mpm_grid_init(ctx, &g, grid));
     const int64_t K = d.K;
     int32_t nd[4 * MPM_MAX_GAUSS * MPM_MAX_GAUSS];
+    double buf[3 * 4 * MPM_MAX_GAUSS * MPM_MAX_GAUSS];
     mpm_status st = MPM_OK;
     for (int64_t p = 0; p < n; p++) {
         const double x = pos[p], y = pos[n + p];
@@ -89,16 +93,33 @@ mpm_status mpm_interp_weights(mpm_ctx *ctx, const mpm_grid_spec *grid, int inter
         int reach[4] = {0, 0, 0, 0};
         if (!isfinite(fx) || !isfinite(fy) ||
             mpm_interp_fill(&d, &g, x, y, half[p], half[n + p], Fp, (int64_t)fx + MPM_PAD,
-                            (int64_t)fy + MPM_PAD, nd, w + p * K, gx + p * K, gy + p * K,
-                            reach)) {
+                            (int64_t)fy + MPM_PAD, nd, buf, reach)) {
             st = MPM_FAIL(ctx, MPM_EBOUNDS, -1, p,
                           "particle %lld at (%g, %g): its stencil leaves the padded grid",
                           (long long)p, x, y);
             break;
         }
         for (int64_t k = 0; k < K; k++) {
-            node_i[p * K + k] = nd[k] % g.nxn - MPM_PAD;
-            node_j[p * K + k] = nd[k] / g.nxn - MPM_PAD;
+            int64_t node;
+            double wk, gxk, gyk;
+            if (d.tp) {
+                /* expand the tensor product in the integrator's entry order */
+                const int W = d.tp, a = (int)(k % W), b = (int)(k / W);
+                node = nd[0] + (int64_t)b * g.nxn + a;
+                wk = buf[a] * buf[2 * W + b];
+                gxk = buf[W + a] * buf[2 * W + b];
+                gyk = buf[a] * buf[3 * W + b];
+            } else {
+                node = nd[k];
+                wk = buf[k];
+                gxk = buf[K + k];
+                gyk = buf[2 * K + k];
+            }
+            node_i[p * K + k] = node % g.nxn - MPM_PAD;
+            node_j[p * K + k] = node / g.nxn - MPM_PAD;
+            w[p * K + k] = wk;
+            gx[p * K + k] = gxk;
+            gy[p * K + k] = gyk;
         }
     }
     mpm_grid_release(&g);

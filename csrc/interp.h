@@ -79,18 +79,36 @@ MPM_INLINE void gimp3(double xi, double l, double h, double S[3], double dS[3])
     }
 }
 
-/* Fill the K entries of one particle whose home cell has lower-left node
- * (hx, hy) (padded indices).  Returns 0, or 1 if a node falls outside the
- * padded grid.  When the scheme's reach is not fixed, reach[0..3] is raised
- * to the node offsets from the home node (lo x, hi x, lo y, hi y). */
+/* Fill the stencil of one particle whose home cell has lower-left node
+ * (hx, hy) (padded indices): node[] and wbuf[] in the layout of interp.tp
+ * (see mpm_sim).  Returns 0, or 1 if a node falls outside the padded grid.
+ * When the scheme's reach is not fixed, reach[0..3] is raised to the node
+ * offsets from the home node (lo x, hi x, lo y, hi y). */
 MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, double x, double y,
-                    double lx, double ly, const double F[4], int64_t hx, int64_t hy,
-                    int32_t *node, double *w, double *gx, double *gy, int reach[4])
+                               double lx, double ly, const double F[4], int64_t hx, int64_t hy,
+                               int32_t *node, double *wbuf, int reach[4])
 {
-    int64_t ci, cj;
     switch (d->interp) {
-    case MPM_INTERP_MPM:
-        return hat4(g, x, y, 1.0, node, w, gx, gy, &ci, &cj);
+    case MPM_INTERP_MPM: {
+        /* bilinear hats of the cell holding (x, y), as a 2 x 2 tensor
+         * product; the cell is found as in hat4 so that one Gauss point
+         * reproduces MPM bit for bit */
+        const double u = (x - g->ox) * g->inv_h + MPM_PAD, v = (y - g->oy) * g->inv_h + MPM_PAD;
+        const double fu = floor(u), fv = floor(v);
+        if (!(fu >= 0.0 && fu <= (double)(g->nxn - 2) && fv >= 0.0 && fv <= (double)(g->nyn - 2)))
+            return 1;
+        const double a = u - fu, b = v - fv;
+        node[0] = (int32_t)((int64_t)fv * g->nxn + (int64_t)fu);
+        wbuf[0] = 1.0 - a;
+        wbuf[1] = a;
+        wbuf[2] = -g->inv_h;
+        wbuf[3] = g->inv_h;
+        wbuf[4] = 1.0 - b;
+        wbuf[5] = b;
+        wbuf[6] = -g->inv_h;
+        wbuf[7] = g->inv_h;
+        return 0;
+    }
     case MPM_INTERP_UGIMP: {
         /* lower domain edge in padded cell units */
         const double u = (x - lx - g->ox) * g->inv_h + MPM_PAD;
@@ -99,30 +117,24 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
         if (!(bu >= 0.0 && bu <= (double)(g->nxn - 3) && bv >= 0.0 &&
               bv <= (double)(g->nyn - 3)))
             return 1;
-        const int64_t bi = (int64_t)bu, bj = (int64_t)bv;
-        double Sx[3], dSx[3], Sy[3], dSy[3];
-        gimp3(u - bu, lx, g->h, Sx, dSx);
-        gimp3(v - bv, ly, g->h, Sy, dSy);
-        int k = 0;
-        for (int b = 0; b < 3; b++)
-            for (int a = 0; a < 3; a++, k++) {
-                node[k] = (int32_t)((bj + b) * g->nxn + bi + a);
-                w[k] = Sx[a] * Sy[b];
-                gx[k] = dSx[a] * Sy[b];
-                gy[k] = Sx[a] * dSy[b];
-            }
+        node[0] = (int32_t)((int64_t)bv * g->nxn + (int64_t)bu);
+        gimp3(u - bu, lx, g->h, wbuf, wbuf + 3);
+        gimp3(v - bv, ly, g->h, wbuf + 6, wbuf + 9);
         return 0;
     }
     case MPM_INTERP_GAUSS:
     default: {
         /* Gauss points x_GP = x_p + F dx0 (seed Eqs. 17-19), dx0 on the
-         * initial rectangle of half-sizes (lx, ly). */
+         * initial rectangle of half-sizes (lx, ly); each point adds the
+         * four hats of its cell, scaled by its weight (Eq. 16). */
+        const int64_t K = d->K;
+        int64_t ci, cj;
         for (int q = 0; q < d->ngp; q++) {
             const double dx0 = lx * d->gp_xi[q][0], dy0 = ly * d->gp_xi[q][1];
             const double xg = x + (F[0] * dx0 + F[1] * dy0);
             const double yg = y + (F[2] * dx0 + F[3] * dy0);
-            if (hat4(g, xg, yg, d->gp_w[q], node + 4 * q, w + 4 * q, gx + 4 * q, gy + 4 * q,
-                     &ci, &cj))
+            if (hat4(g, xg, yg, d->gp_w[q], node + 4 * q, wbuf + 4 * q, wbuf + K + 4 * q,
+                     wbuf + 2 * K + 4 * q, &ci, &cj))
                 return 1;
             const int lo_x = (int)(hx - ci), hi_x = (int)(ci + 1 - hx);
             const int lo_y = (int)(hy - cj), hi_y = (int)(cj + 1 - hy);

@@ -31,26 +31,24 @@ static void stencil_free(mpm_sim *s)
     free(s->sn);
     free(s->sw);
     s->sn = NULL;
-    s->sw = s->sgx = s->sgy = NULL;
+    s->sw = NULL;
 }
 
-static mpm_status stencil_alloc(mpm_ctx *ctx, mpm_sim *s, int64_t K)
+static mpm_status stencil_alloc(mpm_ctx *ctx, mpm_sim *s, const mpm_interp_def *d)
 {
-    const size_t NK = (size_t)s->p.n * (size_t)K;
-    int32_t *sn = malloc(NK * sizeof(int32_t));
-    double *sw = malloc(3 * NK * sizeof(double));
+    const size_t n = (size_t)s->p.n;
+    int32_t *sn = malloc(n * (size_t)d->ni * sizeof(int32_t));
+    double *sw = malloc(n * (size_t)d->nd * sizeof(double));
     if (!sn || !sw) {
         free(sn);
         free(sw);
-        return MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate stencils (%lld entries)",
-                        (long long)NK);
+        return MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate stencils (%lld values)",
+                        (long long)(n * (size_t)d->nd));
     }
     stencil_free(s);
     s->sn = sn;
     s->sw = sw;
-    s->sgx = sw + NK;
-    s->sgy = sw + 2 * NK;
-    s->K = K;
+    s->K = d->K;
     return MPM_OK;
 }
 
@@ -97,7 +95,7 @@ mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
     s->nthreads = threads_of(solver);
     mpm_status st = mpm_grid_init(ctx, &s->g, grid);
     if (st == MPM_OK) st = mpm_particles_init(ctx, &s->p, n_particles, n_state);
-    if (st == MPM_OK) st = stencil_alloc(ctx, s, d.K);
+    if (st == MPM_OK) st = stencil_alloc(ctx, s, &d);
     if (st == MPM_OK) {
         const size_t N = (size_t)n_particles, T = (size_t)s->g.ntiles;
         s->ptile = malloc(N * sizeof(int64_t));
@@ -134,7 +132,7 @@ mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *s, const mpm_solver_spec *s
     MPM_TRY(solver_check(ctx, solver));
     mpm_interp_def d;
     MPM_TRY(mpm_interp_setup(ctx, &d, solver->interp, solver->gauss_n));
-    if (d.K != s->K) MPM_TRY(stencil_alloc(ctx, s, d.K));
+    if (d.ni != s->interp.ni || d.nd != s->interp.nd) MPM_TRY(stencil_alloc(ctx, s, &d));
     s->stencil_valid = 0;
     s->interp = d;
     s->solver = *solver;

@@ -5,17 +5,49 @@
 #include "interp.h"
 #include "materials.h"
 
-/* Call fn(..., K) with K a compile-time constant for the common stencil
- * sizes (MPM 4, uGIMP 9, Gauss 16, 36, 64), so the entry loops unroll. */
-#define MPM_SWITCH_K(K, fn, ...)                                  \
-    switch (K) {                                                  \
-    case 4: fn(__VA_ARGS__, 4); break;                            \
-    case 9: fn(__VA_ARGS__, 9); break;                            \
-    case 16: fn(__VA_ARGS__, 16); break;                          \
-    case 36: fn(__VA_ARGS__, 36); break;                          \
-    case 64: fn(__VA_ARGS__, 64); break;                          \
-    default: fn(__VA_ARGS__, K); break;                           \
+/* Call fn(..., W, K) with the stencil shape as compile-time constants, so
+ * that the entry loops unroll: W = 2 (MPM) or 3 (uGIMP) tensor products,
+ * W = 0 general entries (Gauss: K = 4, 16, 36, 64). */
+#define MPM_SWITCH_STENCIL(s, fn, ...)                            \
+    switch ((s)->interp.tp ? (s)->interp.tp : (int)(s)->K + 100) { \
+    case 2: fn(__VA_ARGS__, 2, 4); break;                         \
+    case 3: fn(__VA_ARGS__, 3, 9); break;                         \
+    case 104: fn(__VA_ARGS__, 0, 4); break;                       \
+    case 116: fn(__VA_ARGS__, 0, 16); break;                      \
+    case 136: fn(__VA_ARGS__, 0, 36); break;                      \
+    default: fn(__VA_ARGS__, 0, 64); break;                       \
     }
+
+/* Visit the stencil entries of particle p, binding nd (padded node index),
+ * w (N_ip), gx, gy (dN_ip/dx, dN_ip/dy) in the body.  The order is the
+ * same for a tensor product (rows of nodes, x fastest) and for the general
+ * entries it expands to. */
+#define MPM_FOR_ENTRIES(s, p, W, K, ...)                                                  \
+    do {                                                                                  \
+        if ((W) == 0) {                                                                   \
+            const int32_t *restrict en_ = (s)->sn + (size_t)(p) * (K);                    \
+            const double *restrict ew_ = (s)->sw + (size_t)(p) * 3 * (K);                 \
+            for (int k_ = 0; k_ < (K); k_++) {                                            \
+                const int32_t nd = en_[k_];                                               \
+                const double w = ew_[k_], gx = ew_[(K) + k_], gy = ew_[2 * (K) + k_];     \
+                (void)w; (void)gx; (void)gy;                                              \
+                __VA_ARGS__                                                               \
+            }                                                                             \
+        } else {                                                                          \
+            const int32_t eb_ = (s)->sn[p];                                               \
+            const int32_t enx_ = (int32_t)(s)->g.nxn;                                     \
+            const double *restrict et_ = (s)->sw + (size_t)(p) * 4 * (W);                 \
+            for (int jb_ = 0; jb_ < (W); jb_++)                                           \
+                for (int ia_ = 0; ia_ < (W); ia_++) {                                     \
+                    const int32_t nd = eb_ + jb_ * enx_ + ia_;                            \
+                    const double w = et_[ia_] * et_[2 * (W) + jb_];                       \
+                    const double gx = et_[(W) + ia_] * et_[2 * (W) + jb_];                \
+                    const double gy = et_[ia_] * et_[3 * (W) + jb_];                      \
+                    (void)w; (void)gx; (void)gy;                                          \
+                    __VA_ARGS__                                                           \
+                }                                                                         \
+        }                                                                                 \
+    } while (0)
 
 /* Visit the particles tile by tile, in the 2 x 2 colour order: within one
  * colour no two tiles write the same node, so tiles run on different
@@ -50,20 +82,19 @@ static inline double mpm_det2(const double *F, int64_t n, int64_t p)
     return F[p] * F[3 * n + p] - F[n + p] * F[2 * n + p];
 }
 
-/* Velocity gradient L = sum_k v(node_k) (x) dN_k (seed Eq. 23), row-major;
+/* Velocity gradient L = sum_i v_i (x) dN_ip (seed Eq. 23), row-major;
  * v holds (vx, vy) pairs per node with stride vs doubles. */
-MPM_INLINE void mpm_gather_L(const double *restrict v, int vs, const int64_t K,
-                             const int32_t *restrict sn, const double *restrict sgx,
-                             const double *restrict sgy, double L[4])
+MPM_INLINE void mpm_gather_L(const mpm_sim *s, int64_t p, const double *restrict v, int vs,
+                             double L[4], const int W, const int K)
 {
     double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0;
-    for (int64_t k = 0; k < K; k++) {
-        const double *q = v + (size_t)vs * (size_t)sn[k];
-        l0 += q[0] * sgx[k];
-        l2 += q[1] * sgx[k];
-        l1 += q[0] * sgy[k];
-        l3 += q[1] * sgy[k];
-    }
+    MPM_FOR_ENTRIES(s, p, W, K, {
+        const double *q = v + (size_t)vs * (size_t)nd;
+        l0 += q[0] * gx;
+        l2 += q[1] * gx;
+        l1 += q[0] * gy;
+        l3 += q[1] * gy;
+    });
     L[0] = l0;
     L[1] = l1;
     L[2] = l2;
@@ -128,7 +159,7 @@ MPM_INLINE int mpm_bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
 {
     const mpm_grid *g = &s->g;
     const mpm_particles *P = &s->p;
-    const int64_t n = P->n, K = s->K;
+    const int64_t n = P->n;
     const double x = P->pos[p], y = P->pos[n + p];
     const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
     if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
@@ -146,7 +177,8 @@ MPM_INLINE int mpm_bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
         Fp[3] = P->F[3 * n + p];
     }
     return mpm_interp_fill(&s->interp, g, x, y, P->half0[p], P->half0[n + p], Fp, hx, hy,
-                           s->sn + p * K, s->sw + p * K, s->sgx + p * K, s->sgy + p * K, r);
+                           s->sn + (size_t)p * (size_t)s->interp.ni,
+                           s->sw + (size_t)p * (size_t)s->interp.nd, r);
 }
 
 #endif /* MPM_TRANSFER_H */
