@@ -52,12 +52,18 @@ static mpm_status stencil_alloc(mpm_ctx *ctx, mpm_sim *s, const mpm_interp_def *
     return MPM_OK;
 }
 
-static int threads_of(const mpm_solver_spec *v)
+/* Threads for a scene: below MPM_SERIAL_BELOW particles a parallel region
+ * costs more than it saves (measured: 64 particles took 7x longer per step
+ * on 2 threads), so small scenes run on one.  Results do not depend on it. */
+#define MPM_SERIAL_BELOW 4096
+static int threads_of(const mpm_solver_spec *v, int64_t n)
 {
 #ifdef _OPENMP
+    if (n < MPM_SERIAL_BELOW) return 1;
     return v->threads > 0 ? v->threads : omp_get_max_threads();
 #else
     (void)v;
+    (void)n;
     return 1;
 #endif
 }
@@ -92,7 +98,7 @@ mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
     s->solver = *solver;
     s->gspec = *grid;
     s->interp = d;
-    s->nthreads = threads_of(solver);
+    s->nthreads = threads_of(solver, n_particles);
     mpm_status st = mpm_grid_init(ctx, &s->g, grid);
     if (st == MPM_OK) st = mpm_particles_init(ctx, &s->p, n_particles, n_state);
     if (st == MPM_OK) st = stencil_alloc(ctx, s, &d);
@@ -136,7 +142,7 @@ mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *s, const mpm_solver_spec *s
     s->stencil_valid = 0;
     s->interp = d;
     s->solver = *solver;
-    s->nthreads = threads_of(solver);
+    s->nthreads = threads_of(solver, s->p.n);
     return MPM_OK;
 }
 

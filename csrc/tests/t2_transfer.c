@@ -43,9 +43,10 @@ static void translation(mpm_ctx *ctx, int interp, int gauss_n, int scheme, doubl
 /* Run a block under gravity on a slip floor; return a checksum-like copy. */
 static int run_block(mpm_ctx *ctx, int interp, int q, int scheme, int threads, double *out, int64_t nout)
 {
-    mpm_grid_spec g = {{0.0, 0.0}, 0.05, 40, 30, {MPM_BC_SLIP, MPM_BC_SLIP, MPM_BC_FIXED, MPM_BC_FREE}};
+    /* 4608 particles: above the size below which the core runs serially */
+    mpm_grid_spec g = {{0.0, 0.0}, 0.05, 70, 40, {MPM_BC_SLIP, MPM_BC_SLIP, MPM_BC_FIXED, MPM_BC_FREE}};
     mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.1, {0.0, -9.81}, 0.0, 1e-3, threads};
-    mpm_sim *s = make_block(ctx, &g, &v, 0.3, 0.0, 24, 16, 2, 1000.0, 1e6, 0.3);
+    mpm_sim *s = make_block(ctx, &g, &v, 0.3, 0.0, 48, 24, 2, 1000.0, 1e6, 0.3);
     if (!s) return 1;
     double *vel, *pos, *sig, *F;
     int64_t nc, st, n = mpm_sim_particle_count(s);
@@ -70,7 +71,7 @@ static int run_block(mpm_ctx *ctx, int interp, int q, int scheme, int threads, d
 
 static void determinism(mpm_ctx *ctx)
 {
-    enum { NO = 1536 };
+    enum { NO = 4608 };
     static double a[4 * NO], b[4 * NO];
     const int cases[4][2] = {{MPM_INTERP_MPM, 0}, {MPM_INTERP_UGIMP, 0}, {MPM_INTERP_GAUSS, 2}, {MPM_INTERP_GAUSS, 3}};
     for (int c = 0; c < 4; c++)
