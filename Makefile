@@ -96,7 +96,7 @@ report: setup lib py casestudy $(HTML)
 docs/%.html: verification/notebooks/%.py $(NB_DEPS) $(PYSTAMP)
 	@mkdir -p build/notebooks docs
 	$(VENV)/bin/jupytext --quiet --to ipynb -o build/notebooks/$*.ipynb $<
-	MPLBACKEND=Agg PYTHONPATH=$(CURDIR) $(VENV)/bin/jupyter nbconvert --to html --execute \
+	PYTHONPATH=$(CURDIR) $(VENV)/bin/jupyter nbconvert --to html --execute \
 	  --ExecutePreprocessor.kernel_name=python3 --ExecutePreprocessor.timeout=1800 \
 	  --output-dir docs --output $* build/notebooks/$*.ipynb
 

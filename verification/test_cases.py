@@ -21,3 +21,19 @@ def test_case_within_tolerance(name):
     result = mod.run(mod.Params())
     err = mod.error(result)
     assert err < mod.TOL, f"{name}: error {err:.3e} >= tolerance {mod.TOL:.3e}"
+
+
+def test_bar_energy_drift():
+    from verification.cases import bar
+    drift = bar.energy_drift(bar.run(bar.Params()))
+    assert abs(drift) < bar.ENERGY_TOL, f"bar: energy drift per period {drift:.2e}"
+
+
+def test_column_light_nodes():
+    """A column whose free sides cross cell boundaries settles without
+    throwing particles off, with the default light-node threshold."""
+    from verification.cases import column
+    r = column.run(column.Params(config="light"))
+    assert r.settled, f"light column did not settle: {r.failure or r.energy}"
+    assert column.speed_ratio(r) < column.SPEED_TOL
+    assert column.error(r) < column.TOL

@@ -1,0 +1,106 @@
+# %% [markdown]
+# # Axial vibration of an elastic bar
+#
+# **Problem** (REFERENCES §4a; Tielen et al. 2017 §4.1). A bar of length $L = 25$ m,
+# $E = 100$ Pa, $\rho = 1$ kg/m³, $\nu = 0$, fixed at $x = 0$ and $x = L$, starts from
+# zero stress with velocity $v_0 \sin(\beta x)$, $\beta = \pi / L$, $v_0 = 0.1$ m/s.
+# In plane strain the bar is one cell high between slip (roller) box sides, so the
+# motion is one-dimensional.
+#
+# **Closed form** (small strain), with $c = \sqrt{E/\rho}$, $\omega = \beta c$
+# (period $T = 2\pi/\omega = 5$ s):
+#
+# $$u = \frac{v_0}{\omega}\sin\beta X \sin\omega t,\qquad
+#   v = v_0 \sin\beta X \cos\omega t,\qquad
+#   E_\text{total} = \rho A v_0^2 L / 4 .$$
+#
+# **Measured.** The particle velocity error relative to the amplitude,
+# $e(t) = \lVert v_p - v(X_p, t)\rVert_2 / \lVert v_0 \sin\beta X_p\rVert_2$
+# (area-weighted over the particles, $X_p$ the initial position), RMS over 20 times in
+# one period; its convergence in $h$ (2 × 2 particles per cell, Courant number 0.2 on
+# the particle spacing: $c\,\Delta t = 0.2\,h/2$) for each interpolation, with the
+# order from a least-squares fit of $\log e$ against $\log h$; and the total-energy
+# drift over the period.
+#
+# Two amplitudes: Tielen's $v_0 = 0.1$ (strain amplitude $v_0/c = 10^{-2}$,
+# displacement amplitude $0.08$ m, i.e. $h/4$ at 78 cells: particles then cross
+# cell boundaries) and $v_0 = 10^{-3}$ (no particle or Gauss point crosses a cell
+# boundary up to 128 cells, and finite-strain effects are negligible).
+
+# %%
+from dataclasses import replace
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from verification.cases import bar as case
+from verification.cases import quick
+
+P = replace(case.Params(), **case.QUICK) if quick() else case.Params()
+NXS = case.QUICK_NXS if quick() else case.NXS
+print(P)
+print("dt =", case.time_step(P), "s, period =", case.period(P), "s")
+
+# %% [markdown]
+# ## Convergence in h, Tielen amplitude v0 = 0.1 and small amplitude v0 = 1e-3
+
+# %%
+sweeps = {v0: case.sweep(replace(P, v0=v0), nxs=NXS) for v0 in (0.1, 1e-3)}
+
+fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+for ax, (v0, s) in zip(axes, sweeps.items()):
+    for name in case.INTERPS:
+        ax.loglog(s["h"], s[name]["err"], "o-", label=f"{name} (order {s[name]['order']:.2f})")
+    ax.loglog(s["h"], s["ugimp"]["err"][0] * (s["h"] / s["h"][0]) ** 2, "k:", label="slope 2")
+    ax.set_xlabel("h [m]")
+    ax.set_title(f"v0 = {v0:g}")
+    ax.legend(fontsize=7)
+axes[0].set_ylabel("RMS relative velocity L2 error")
+fig.tight_layout()
+plt.show()
+
+# %%
+for v0, s in sweeps.items():
+    print(f"v0 = {v0:g}: error (energy drift per period)")
+    print("interp  order  " + "  ".join(f"nx={n:<16d}" for n in s["nx"]))
+    for name in case.INTERPS:
+        cells = "  ".join(f"{e:.2e} ({d:+.1e})" for e, d in zip(s[name]["err"], s[name]["drift"]))
+        print(f"{name:7s} {s[name]['order']:5.2f}  {cells}")
+    print()
+
+# %% [markdown]
+# Reading the table: without cell crossing (v0 = 1e-3) all interpolations coincide
+# (the particle domains and Gauss points stay in their cells, where all the stencils
+# reduce to the linear hats) and the order is about 1.5: the error is concentrated in
+# the first cell at each fixed end, where the particle velocity error is O(h), and a
+# layer of width h with an O(h) error gives O(h^1.5) in L2. At v0 = 0.1, once
+# particles (mpm = gauss1) or Gauss points (gauss2..4) cross cell boundaries the error
+# jumps to 0.1–0.2 and grows with refinement (the grid-crossing error); uGIMP keeps
+# converging until finite-strain effects (strain amplitude 1 %) give a floor of about
+# 1.5e-3 against the small-strain closed form.
+
+# %% [markdown]
+# ## Energy over several periods (default resolution)
+
+# %%
+fig, ax = plt.subplots(figsize=(6, 3.5))
+for name in ("ugimp", "mpm", "gauss2"):
+    r = case.run(replace(P, interp=name, periods=5))
+    e0 = case.energy_exact(r.params)
+    ax.plot(r.t / case.period(P), r.energy / e0 - 1, label=name)
+ax.set_xlabel("t / T")
+ax.set_ylabel("E_total / (rho A v0^2 L / 4) - 1")
+ax.legend()
+fig.tight_layout()
+plt.show()
+
+# %% [markdown]
+# ## The test's assertion (defaults: uGIMP, 64 cells, v0 = 0.1)
+
+# %%
+res = case.run(case.Params())
+err, drift = case.error(res), case.energy_drift(res)
+print(f"error {err:.3e} (TOL {case.TOL:.1e}), energy drift per period {drift:+.2e} "
+      f"(ENERGY_TOL {case.ENERGY_TOL:.0e}), wall {res.wall:.2f} s")
+assert err < case.TOL
+assert abs(drift) < case.ENERGY_TOL

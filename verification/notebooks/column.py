@@ -1,0 +1,129 @@
+# %% [markdown]
+# # Elastic column under self-weight
+#
+# **Problem** (REFERENCES §4b). A column of height $H = 10$ m ($E = 10$ MPa,
+# $\nu = 0.3$, $\rho = 2000$ kg/m³, $g = 9.81$ m/s²), top free, is loaded by gravity
+# applied at $t = 0$ and brought to rest with local (Cundall) damping 0.5
+# (`Simulation.settle`-style run, stopped when kinetic < $10^{-6}$ × strain energy).
+# Time step: Courant number 0.2 on the particle spacing, $c_p\,\Delta t = 0.2\,h/2$.
+#
+# **Confined column** (box sides and base slip, column fills the box in x): the
+# closed form is one-dimensional,
+#
+# $$\sigma_{yy} = -\rho g (H - Y),\quad \sigma_{xx} = \sigma_{zz} = K_0\sigma_{yy},\ 
+#   K_0 = \frac{\nu}{1-\nu},\quad
+#   u_y(H) = -\frac{\rho g H^2}{2M},\ M = \frac{E(1-\nu)}{(1+\nu)(1-2\nu)} .$$
+#
+# $\sigma_{yy}(Y)$ at the initial height $Y$ is exact at finite strain too; the
+# settlement is small-strain (base strain here 1.5 %).
+#
+# **Measured:** relative L2 error of $\sigma_{yy}$ over the particles (requirement
+# ≤ 2 % at the default 32 cells over the height), its convergence in $h$ with the
+# fitted order per interpolation, the $K_0$ check of $\sigma_{xx}$ and $\sigma_{zz}$,
+# and the top settlement.  Expected: the strain is constant in a cell, so the two
+# particle rows of a cell carry errors $\pm\rho g h/4$: relative L2 error
+# $\sqrt3\,h/(4H)$, first order (1.35 % at $H/h = 32$), as long as particles do not
+# cross cell boundaries.
+#
+# **Light nodes:** a free-standing column 2.37 h wide whose sides are not on cell
+# boundaries (left side at 4.629 h, right side 0.001 h short of a node line, so the
+# bulge carries it across), base fixed, sides free.  Closed form away from the base:
+# uniaxial plane strain, $\sigma_{yy} = -\rho g(H-Y)$, top settlement with
+# $M = E/(1-\nu^2)$.  Measured with the default `mass_tol = 1e-3` and with
+# `mass_tol = 0`: the largest particle speed during the run against
+# $v_\text{bound} = 2gH/c$ (the top speed of the undamped response to suddenly
+# applied gravity), whether it settles, and the $\sigma_{yy}$ error one width above
+# the base.
+
+# %%
+from dataclasses import replace
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from verification.cases import column as case
+from verification.cases import quick
+
+P = replace(case.Params(), **case.QUICK) if quick() else case.Params()
+NYS = case.QUICK_NYS if quick() else case.NYS
+print(P)
+print("dt =", case.time_step(P), "s; predicted sigma_yy error sqrt(3) h / (4 H) =",
+      np.sqrt(3) / (4 * P.ny))
+
+# %% [markdown]
+# ## Confined column: convergence in h
+
+# %%
+s = case.sweep(P, nys=NYS)
+fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+for name in case.INTERPS:
+    axes[0].loglog(s["h"], s[name]["err"], "o-", label=f"{name} (order {s[name]['order']:.2f})")
+    axes[1].loglog(s["h"], s[name]["sxx"], "o-", label=name)
+axes[0].loglog(s["h"], np.sqrt(3) * s["h"] / (4 * P.H), "k:", label="sqrt(3) h / (4H)")
+axes[0].axhline(case.TOL, color="r", lw=0.8, label="2 % requirement")
+axes[0].set_ylabel("relative L2 error of sigma_yy")
+axes[1].set_ylabel("relative L2 error of sigma_xx vs K0 sigma_yy")
+for ax in axes:
+    ax.set_xlabel("h [m]")
+    ax.legend(fontsize=7)
+fig.tight_layout()
+plt.show()
+
+# %%
+print("interp  order  " + "  ".join(f"ny={n:<27d}" for n in s["ny"]))
+print("        (sigma_yy err, sigma_xx err, settlement rel. err, steps)")
+for name in case.INTERPS:
+    d = s[name]
+    cells = "  ".join(f"{e:.4f} {x:.4f} {st:+.4f} {n:6d}"
+                      for e, x, st, n in zip(d["err"], d["sxx"], d["settle"], d["steps"]))
+    print(f"{name:7s} {d['order']:5.2f}  {cells}")
+
+# %% [markdown]
+# Measured at full size (E = 10 MPa, base strain 1.5 %, settlement 0.073 m):
+# uGIMP meets the 2 % requirement at 32 cells (1.06 %, predicted 1.35 %) but does
+# not keep converging: 1.28 % at 64 and 2.0 % at 128 cells, as the settlement
+# becomes comparable to h (0.47 h at 64, 0.93 h at 128 cells) and particle domains
+# cross cell boundaries.  Linear hats (mpm = gauss1) and the Gauss schemes have
+# several per cent error already at 16–32 cells (grid crossing) and, at 64–128
+# cells, do not settle or lose particles (BoundsError).  The fitted "orders" in
+# the legend are therefore not convergence orders; see the table.
+
+# %% [markdown]
+# ## Light nodes: free-standing column off the cell boundaries
+
+# %%
+PL = replace(P, config="light", ny=case.Params().ny)
+rows = []
+for name in (("ugimp", "mpm") if quick() else case.INTERPS):
+    for mt in (1e-3, 0.0):
+        r = case.run(replace(PL, interp=name, mass_tol=mt))
+        meas, ex = case.settlement(r)
+        rows.append((name, mt, r.settled, r.steps, case.speed_ratio(r), case.error(r),
+                     case.error(r, base_skip=0.0), meas / ex - 1 if not r.failure else np.nan,
+                     r.failure.split(":")[0]))
+print("interp  mass_tol settled  steps  vmax/vbound  err(Y>=W)  err(all)  settle-err  failure")
+for row in rows:
+    print("{:7s} {:8.0e} {!s:7s} {:6d} {:11.3g} {:10.4f} {:9.4f} {:+10.4f}  {}".format(*row))
+
+# %% [markdown]
+# What the table shows (numbers at the default resolution, 32 cells over the height):
+# with uGIMP and the default `mass_tol` the column settles (kinetic/strain < 1e-6)
+# with the largest speed at 0.33 v_bound and the σyy error one width above the base
+# within 2 %; with `mass_tol = 0` one particle next to the fixed base keeps
+# rattling, kinetic/strain stays near 1e-5 and the run does not settle within the
+# step limit (no particle is thrown off, but the state is not static).  Linear hats
+# (mpm = gauss1) fail with either `mass_tol`: the column never settles and a particle
+# finally leaves the grid.  The Gauss schemes settle with either value (their
+# stencils give no node a tiny mass here), but with σyy errors of 5–7 % from
+# grid crossing.  The settlement is compared with ρgH²/(2M), M = E/(1−ν²); the fixed
+# base stiffens the column slightly, so the measured value is a little smaller.
+
+# %% [markdown]
+# ## The test's assertion (defaults: confined, uGIMP, 32 cells)
+
+# %%
+res = case.run(case.Params())
+err = case.error(res)
+print(f"sigma_yy error {err:.4f} (TOL {case.TOL}), lateral {case.lateral_error(res)}, "
+      f"settlement {case.settlement(res)}, steps {res.steps}, wall {res.wall:.2f} s")
+assert res.settled and err < case.TOL
