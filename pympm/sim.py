@@ -584,24 +584,28 @@ class Simulation:
             raise InvalidInputError(f"t_end: {t_end} is before the current time {self.time}")
         return self.run(steps, **kwargs)
 
-    def settle(self, tol=1e-6, max_steps=100000, every=100, damping=0.5, **kwargs):
+    def settle(self, tol=1e-6, max_steps=100000, every=100, damping=0.5, pic=1.0, **kwargs):
         """Damp the motion to a quasi-static state.
 
-        Runs with local damping ``damping`` until kinetic < tol * strain
-        energy (tested every ``every`` steps) or ``max_steps``; then restores
-        the damping.  Warns with NotSettledWarning if not settled.
+        Runs with local damping ``damping`` and PIC fraction ``pic`` until
+        kinetic < tol * strain energy (tested every ``every`` steps) or
+        ``max_steps``; then restores both settings.  The damping acts on the
+        grid; particle velocity components the grid does not see (the FLIP
+        null space) are removed only by the PIC part, so settling with pure
+        FLIP (``pic=0``) can stall above a tight ``tol``.  Warns with
+        NotSettledWarning if not settled.
 
         Returns
         -------
         int
             Steps taken.
         """
-        old = self.solver["damping"]
-        self.set_solver(damping=damping)
+        old = {"damping": self.solver["damping"], "pic": self.solver["pic"]}
+        self.set_solver(damping=damping, pic=pic)
         try:
             done = self.run(max_steps, every=every, stop_ratio=tol, **kwargs)
         finally:
-            self.set_solver(damping=old)
+            self.set_solver(**old)
         if done >= max_steps:
             e = self.energy()
             warnings.warn(f"settle: not settled after {done} steps (kinetic {e['kinetic']:.3g} "
