@@ -37,3 +37,13 @@ def test_column_light_nodes():
     assert r.settled, f"light column did not settle: {r.failure or r.energy}"
     assert column.speed_ratio(r) < column.SPEED_TOL
     assert column.error(r) < column.TOL
+
+
+@pytest.mark.parametrize("interp", ["mpm", "ugimp", "gauss2"])
+def test_column_converges_without_cell_crossing(interp):
+    """With settlement far below h the sigma_yy error falls at first order."""
+    from verification.cases import column
+    p = column.Params(E=column.STIFF_E, settle_tol=column.STIFF_SETTLE_TOL, interp=interp,
+                      max_steps=400000)
+    order = column.convergence(p, nys=(16, 32, 64), interps=(interp,))[interp]
+    assert order > column.STIFF_ORDER, f"{interp}: order {order:.2f}"

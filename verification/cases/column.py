@@ -76,6 +76,11 @@ class Params:
 
 
 QUICK = {"max_steps": 20000}
+# Stiff variant (settlement << h at every resolution: no cell crossing), where
+# every scheme converges at first order; the test asserts STIFF_ORDER.
+STIFF_E = 1.0e9
+STIFF_SETTLE_TOL = 1e-9  # kinetic/strain 1e-6 stops early at 128 cells (3 % error)
+STIFF_ORDER = 0.7
 QUICK_NYS = (16, 32)
 # ny = 8 is left out: there the particle kinetic energy stalls at 1.6e-6 x
 # strain (FLIP velocities the grid does not see, which grid damping cannot

@@ -80,13 +80,56 @@ for name in case.INTERPS:
 
 # %% [markdown]
 # Measured at full size (E = 10 MPa, base strain 1.5 %, settlement 0.073 m):
-# uGIMP meets the 2 % requirement at 32 cells (1.06 %, predicted 1.35 %) but does
-# not keep converging: 1.28 % at 64 and 2.0 % at 128 cells, as the settlement
-# becomes comparable to h (0.47 h at 64, 0.93 h at 128 cells) and particle domains
-# cross cell boundaries.  Linear hats (mpm = gauss1) and the Gauss schemes have
-# several per cent error already at 16–32 cells (grid crossing) and, at 64–128
-# cells, do not settle or lose particles (BoundsError).  The fitted "orders" in
-# the legend are therefore not convergence orders; see the table.
+# uGIMP meets the 2 % requirement at 32 cells (1.06 %, predicted 1.35 %).  Its
+# apparent stall at 64 and 128 cells (1.28 %, 2.0 %) is the stopping test, not
+# the method: kinetic < 1e-6 × strain energy stops the damped run before the
+# static state as the resolution grows.  Run on (the next cell, uGIMP only, a
+# stricter 1e-9 or a step limit) the error keeps falling at first order.
+# Linear hats (mpm = gauss1) and the Gauss schemes have several per cent error
+# already at 16–32 cells and, at 64–128 cells, do not settle, lose particles or
+# invert (det F ≤ 0): the settlement is 0.47 h at 64 and 0.93 h at 128 cells,
+# particles and Gauss points cross cell boundaries, and the grid-crossing error
+# (REFERENCES.md §3; the `homogeneous` case) drives them.  The fitted "orders" in
+# the legend are therefore not convergence orders; see the table and the stiff
+# column below.
+
+# %%
+strict = []
+for ny in (NYS[:2] if quick() else NYS[1:]):
+    r = case.run(replace(P, ny=ny, interp="ugimp", settle_tol=1e-9,
+                         max_steps=20000 if quick() else 400000))
+    strict.append((ny, case.error(r), r.steps, r.settled))
+print("uGIMP, stopping test kinetic < 1e-9 strain (or the step limit):")
+for ny, e, n, ok in strict:
+    print(f"  ny = {ny:4d}: sigma_yy error {e:.4f}  steps {n:7d}  settled {ok}")
+
+# %% [markdown]
+# ## Stiff column: convergence without cell crossing
+#
+# To separate the discretisation error from grid crossing, the same confined
+# column with E = 1 GPa settles by ρgH²/(2M) ≈ 0.7 mm, far below h at every
+# resolution, so no particle domain crosses a cell boundary.  Every scheme then
+# converges at about first order, as the CB-Geo hydrostatic column does with
+# USF MPM (4.8 %, 2.3 %, 1.1 % for halved cells; REFERENCES.md §4b).  The
+# failures of the soft column above are therefore grid-crossing errors, not an
+# error of the update.
+
+# %%
+PS = replace(P, E=case.STIFF_E, settle_tol=case.STIFF_SETTLE_TOL, max_steps=400000)
+ss = case.sweep(PS, nys=NYS)
+fig, ax = plt.subplots(figsize=(5.5, 4.2))
+for name in case.INTERPS:
+    ax.loglog(ss["h"], ss[name]["err"], "o-", label=f"{name} (order {ss[name]['order']:.2f})")
+ax.loglog(ss["h"], np.sqrt(3) * ss["h"] / (4 * P.H), "k:", label="sqrt(3) h / (4H)")
+ax.set_xlabel("h [m]")
+ax.set_ylabel("relative L2 error of sigma_yy")
+ax.set_title("stiff column, E = %.0e Pa" % case.STIFF_E)
+ax.legend(fontsize=7)
+fig.tight_layout()
+plt.show()
+print("interp  order  " + "  ".join(f"ny={n:<8d}" for n in ss["ny"]))
+for name in case.INTERPS:
+    print(f"{name:7s} {ss[name]['order']:5.2f}  " + "  ".join(f"{e:.5f}   " for e in ss[name]["err"]))
 
 # %% [markdown]
 # ## Light nodes: free-standing column off the cell boundaries
