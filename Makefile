@@ -104,8 +104,15 @@ casestudy:
 	@echo "casestudy: the case study is not yet available"
 
 # ------------------------------------------------------------------ benchmark
-bench: setup lib py
-	@for i in $(INTERPS); do $(VPY) -m pympm bench --particles 100000 --interp $$i; done
+# Particle-steps per second for every interpolation at 10k and 100k particles
+# on 1 and 2 threads, and on 1 thread against the build without OpenMP: one
+# JSON line each, also kept in build/bench.jsonl.
+bench: setup lib py lib-noomp
+	@rm -f build/bench.jsonl; set -e; for n in 10000 100000; do for i in $(INTERPS); do \
+	  for t in 1 2; do $(VPY) -m pympm bench --particles $$n --interp $$i --threads $$t \
+	    | tee -a build/bench.jsonl; done; \
+	  LD_LIBRARY_PATH=build/noomp $(VPY) -m pympm bench --particles $$n --interp $$i --threads 1 \
+	    | tee -a build/bench.jsonl; done; done
 
 # ------------------------------------------------------------------ clean
 clean:

@@ -97,6 +97,13 @@ TOL = 0.02
 # (the exact bound of the undamped continuum; damping only lowers it, a
 # thrown-off particle exceeds it by orders of magnitude).
 SPEED_TOL = 1.0
+# Left running long after it settles, the light column (10 m tall, 0.74 m wide)
+# tips over with sideways momentum growing about 4.5x per 5000 steps, for any
+# mass_tol and for MUSL alike.  That is self-weight buckling, not a numerical
+# instability: the critical height of a free-standing strip under its own
+# weight, l = (7.837 E' I / q)^(1/3) with E' = E / (1 - nu^2), I = b^3 / 12 and
+# q = rho g b, is 5.9 m here (Greenhill's column).  A 2.3 m wide column
+# (critical height 12 m) stays up over the same 60000 steps.
 
 
 @dataclass
