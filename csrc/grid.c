@@ -164,40 +164,42 @@ static void tile_range(const mpm_grid *g, int64_t t, int64_t *i0, int64_t *i1, i
     *j1 = *j0 + MPM_TILE < g->nyn ? *j0 + MPM_TILE : g->nyn;
 }
 
+/* Run the body for every node n of the active tiles, tiles in parallel
+ * (each node belongs to one tile, so no two threads write one node). */
+#define FOR_ACTIVE_NODES(s, g, ...)                                                  \
+    _Pragma("omp parallel for schedule(static) num_threads((s)->nthreads)")         \
+    for (int64_t k_ = 0; k_ < (g)->n_active; k_++) {                                 \
+        int64_t i0_, i1_, j0_, j1_;                                                  \
+        tile_range((g), (g)->active[k_], &i0_, &i1_, &j0_, &j1_);                    \
+        for (int64_t j_ = j0_; j_ < j1_; j_++)                                       \
+            for (int64_t n = j_ * (g)->nxn + i0_; n < j_ * (g)->nxn + i1_; n++) {    \
+                __VA_ARGS__                                                          \
+            }                                                                        \
+    }
+
 void mpm_grid_velocity(mpm_sim *s)
 {
     mpm_grid *g = &s->g;
     double *restrict mp = g->mp, *restrict v = g->v;
     const unsigned char *restrict bcm = g->bcmask;
-#pragma omp parallel for schedule(static) num_threads(s->nthreads)
-    for (int64_t k = 0; k < g->n_active; k++) {
-        int64_t i0, i1, j0, j1;
-        tile_range(g, g->active[k], &i0, &i1, &j0, &j1);
-        for (int64_t j = j0; j < j1; j++)
-            for (int64_t n = j * g->nxn + i0; n < j * g->nxn + i1; n++) {
-                const double m = mp[4 * n];
-                double vx = m > 0.0 ? mp[4 * n + 1] / m : 0.0;
-                double vy = m > 0.0 ? mp[4 * n + 2] / m : 0.0;
-                const unsigned char b = bcm[n];
-                if (b & 1) vx = 0.0;
-                if (b & 2) vy = 0.0;
-                v[2 * n] = vx;
-                v[2 * n + 1] = vy;
-            }
-    }
+    FOR_ACTIVE_NODES(s, g, {
+        const double m = mp[4 * n];
+        double vx = m > 0.0 ? mp[4 * n + 1] / m : 0.0;
+        double vy = m > 0.0 ? mp[4 * n + 2] / m : 0.0;
+        const unsigned char b = bcm[n];
+        if (b & 1) vx = 0.0;
+        if (b & 2) vy = 0.0;
+        v[2 * n] = vx;
+        v[2 * n + 1] = vy;
+    })
 }
 
 void mpm_grid_clear_momentum(mpm_sim *s)
 {
     mpm_grid *g = &s->g;
-#pragma omp parallel for schedule(static) num_threads(s->nthreads)
-    for (int64_t k = 0; k < g->n_active; k++) {
-        int64_t i0, i1, j0, j1;
-        tile_range(g, g->active[k], &i0, &i1, &j0, &j1);
-        for (int64_t j = j0; j < j1; j++)
-            for (int64_t n = j * g->nxn + i0; n < j * g->nxn + i1; n++)
-                g->mp[4 * n + 1] = g->mp[4 * n + 2] = 0.0;
-    }
+    FOR_ACTIVE_NODES(s, g, {
+        g->mp[4 * n + 1] = g->mp[4 * n + 2] = 0.0;
+    })
 }
 
 void mpm_grid_update(mpm_sim *s)
@@ -207,43 +209,37 @@ void mpm_grid_update(mpm_sim *s)
     const double m_light = s->m_light;
     double *restrict mp = g->mp, *restrict f = g->f, *restrict aw = g->aw;
     const unsigned char *restrict bcm = g->bcmask;
-#pragma omp parallel for schedule(static) num_threads(s->nthreads)
-    for (int64_t k = 0; k < g->n_active; k++) {
-        int64_t i0, i1, j0, j1;
-        tile_range(g, g->active[k], &i0, &i1, &j0, &j1);
-        for (int64_t j = j0; j < j1; j++)
-            for (int64_t n = j * g->nxn + i0; n < j * g->nxn + i1; n++) {
-                const double m = mp[4 * n];
-                if (m <= 0.0) {
-                    aw[4 * n] = aw[4 * n + 1] = aw[4 * n + 2] = aw[4 * n + 3] = 0.0;
-                    continue;
-                }
-                const double inv_m = 1.0 / m;
-                const double v0x = mp[4 * n + 1] * inv_m, v0y = mp[4 * n + 2] * inv_m;
-                double fx = f[2 * n], fy = f[2 * n + 1];
-                /* Local non-viscous damping (Cundall 1987): a force of
-                 * magnitude alpha |f| opposing the nodal velocity. */
-                if (alpha > 0.0) {
-                    fx -= alpha * fabs(fx) * (v0x > 0.0 ? 1.0 : (v0x < 0.0 ? -1.0 : 0.0));
-                    fy -= alpha * fabs(fy) * (v0y > 0.0 ? 1.0 : (v0y < 0.0 ? -1.0 : 0.0));
-                }
-                /* Light nodes (a stencil barely touching them) take no
-                 * force: f/m would be large and throw particles off. */
-                if (m < m_light) fx = fy = 0.0;
-                double wx = v0x + dt * fx * inv_m, wy = v0y + dt * fy * inv_m;
-                const unsigned char b = bcm[n];
-                if (b & 1) wx = 0.0;
-                if (b & 2) wy = 0.0;
-                /* The acceleration includes the boundary reaction, so the
-                 * FLIP update sees the constraint. */
-                aw[4 * n] = (wx - v0x) * inv_dt;
-                aw[4 * n + 1] = (wy - v0y) * inv_dt;
-                aw[4 * n + 2] = wx;
-                aw[4 * n + 3] = wy;
-                mp[4 * n + 1] = wx * m;
-                mp[4 * n + 2] = wy * m;
-                f[2 * n] = fx;
-                f[2 * n + 1] = fy;
-            }
-    }
+    FOR_ACTIVE_NODES(s, g, {
+        const double m = mp[4 * n];
+        if (m <= 0.0) {
+            aw[4 * n] = aw[4 * n + 1] = aw[4 * n + 2] = aw[4 * n + 3] = 0.0;
+            continue;
+        }
+        const double inv_m = 1.0 / m;
+        const double v0x = mp[4 * n + 1] * inv_m, v0y = mp[4 * n + 2] * inv_m;
+        double fx = f[2 * n], fy = f[2 * n + 1];
+        /* Local non-viscous damping (Cundall 1987): a force of
+         * magnitude alpha |f| opposing the nodal velocity. */
+        if (alpha > 0.0) {
+            fx -= alpha * fabs(fx) * (v0x > 0.0 ? 1.0 : (v0x < 0.0 ? -1.0 : 0.0));
+            fy -= alpha * fabs(fy) * (v0y > 0.0 ? 1.0 : (v0y < 0.0 ? -1.0 : 0.0));
+        }
+        /* Light nodes (a stencil barely touching them) take no
+         * force: f/m would be large and throw particles off. */
+        if (m < m_light) fx = fy = 0.0;
+        double wx = v0x + dt * fx * inv_m, wy = v0y + dt * fy * inv_m;
+        const unsigned char b = bcm[n];
+        if (b & 1) wx = 0.0;
+        if (b & 2) wy = 0.0;
+        /* The acceleration includes the boundary reaction, so the
+         * FLIP update sees the constraint. */
+        aw[4 * n] = (wx - v0x) * inv_dt;
+        aw[4 * n + 1] = (wy - v0y) * inv_dt;
+        aw[4 * n + 2] = wx;
+        aw[4 * n + 3] = wy;
+        mp[4 * n + 1] = wx * m;
+        mp[4 * n + 2] = wy * m;
+        f[2 * n] = fx;
+        f[2 * n + 1] = fy;
+    })
 }

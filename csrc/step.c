@@ -126,41 +126,43 @@ mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
     return MPM_OK;
 }
 
+/* Charge the time since *t to phase ph and restart the clock. */
+static void lap(mpm_sim *s, int ph, double *t)
+{
+    const double now = mpm_wtime();
+    s->timing.seconds[ph] += now - *t;
+    *t = now;
+}
+
 mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
 {
     MPM_TRY(mpm_step_prepare(ctx, s));
     mpm_fault f;
-    double t0 = mpm_wtime(), t1;
+    double t = mpm_wtime();
     switch (s->solver.scheme) {
     case MPM_USF:
         /* P2G mass and momentum; nodal velocity; stress update with that
          * velocity, then forces from the new stress; grid update; G2P. */
         mpm_p2g_mass_momentum(s, 0);
-        t1 = mpm_wtime();
-        s->timing.seconds[PH_P2G] += t1 - t0;
+        lap(s, PH_P2G, &t);
         mpm_grid_velocity(s);
-        t0 = mpm_wtime();
-        s->timing.seconds[PH_GRID] += t0 - t1;
+        lap(s, PH_GRID, &t);
         f = mpm_p2g_usf_stress_force(s);
-        t1 = mpm_wtime();
-        s->timing.seconds[PH_P2G] += t1 - t0;
+        lap(s, PH_P2G, &t);
         if (f.p >= 0) return fault_status(ctx, s, f, "the stress update");
         mpm_grid_update(s);
-        t0 = mpm_wtime();
-        s->timing.seconds[PH_GRID] += t0 - t1;
+        lap(s, PH_GRID, &t);
         f = mpm_g2p_update(s, 0, 1);
-        s->timing.seconds[PH_G2P] += mpm_wtime() - t0;
+        lap(s, PH_G2P, &t);
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle update");
         break;
     case MPM_USL:
         mpm_p2g_mass_momentum(s, 1);
-        t1 = mpm_wtime();
-        s->timing.seconds[PH_P2G] += t1 - t0;
+        lap(s, PH_P2G, &t);
         mpm_grid_update(s);
-        t0 = mpm_wtime();
-        s->timing.seconds[PH_GRID] += t0 - t1;
+        lap(s, PH_GRID, &t);
         f = mpm_g2p_update(s, 1, 1);
-        s->timing.seconds[PH_G2P] += mpm_wtime() - t0;
+        lap(s, PH_G2P, &t);
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle and stress update");
         break;
     case MPM_MUSL:
@@ -168,24 +170,19 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
         /* As USL, but the velocity gradient comes from nodal velocities
          * mapped again from the updated particle velocities (Sulsky 1995). */
         mpm_p2g_mass_momentum(s, 1);
-        t1 = mpm_wtime();
-        s->timing.seconds[PH_P2G] += t1 - t0;
+        lap(s, PH_P2G, &t);
         mpm_grid_update(s);
-        t0 = mpm_wtime();
-        s->timing.seconds[PH_GRID] += t0 - t1;
+        lap(s, PH_GRID, &t);
         f = mpm_g2p_update(s, 0, 0);
-        t1 = mpm_wtime();
-        s->timing.seconds[PH_G2P] += t1 - t0;
+        lap(s, PH_G2P, &t);
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle update");
         mpm_grid_clear_momentum(s);
         mpm_p2g_momentum(s);
-        t0 = mpm_wtime();
-        s->timing.seconds[PH_P2G] += t0 - t1;
+        lap(s, PH_P2G, &t);
         mpm_grid_velocity(s);
-        t1 = mpm_wtime();
-        s->timing.seconds[PH_GRID] += t1 - t0;
+        lap(s, PH_GRID, &t);
         f = mpm_g2p_stress(s);
-        s->timing.seconds[PH_G2P] += mpm_wtime() - t1;
+        lap(s, PH_G2P, &t);
         if (f.p >= 0) return fault_status(ctx, s, f, "the stress update");
         break;
     }
