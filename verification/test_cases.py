@@ -47,3 +47,16 @@ def test_column_converges_without_cell_crossing(interp):
                       max_steps=400000)
     order = column.convergence(p, nys=(16, 32, 64), interps=(interp,))[interp]
     assert order > column.STIFF_ORDER, f"{interp}: order {order:.2f}"
+
+
+@pytest.mark.parametrize("scheme", ["usl", "musl"])
+def test_bar_other_schemes(scheme):
+    from verification.cases import bar
+    err = bar.error(bar.run(bar.Params(scheme=scheme)))
+    assert err < bar.SCHEME_TOL, f"bar, {scheme}: error {err:.3e}"
+
+
+def test_bar_pic_dissipates():
+    from verification.cases import bar
+    drift = bar.energy_drift(bar.run(bar.Params(pic=0.05)))
+    assert drift < -bar.PIC_LOSS, f"bar, pic 0.05: energy drift {drift:+.2e} per period"

@@ -71,6 +71,14 @@ TOL = 4.5e-3
 # (it falls as h^3.3: -7.2e-5 at 32 cells).  3e-5 fails at 32 cells and for
 # any grid-crossing MPM run (+1e-2 at 128 cells with "mpm").
 ENERGY_TOL = 3e-5
+# USL and MUSL at the default parameters (FLIP): measured 4.34e-3 and 4.46e-3;
+# they add an O(dt) splitting error to USF's 3.57e-3.  SCHEME_TOL is the
+# first-order extrapolation from 32 cells quoted above.
+SCHEME_TOL = 5.1e-3
+# A PIC fraction dissipates: measured -2.97e-2 of the energy per period at
+# pic = 0.05 and -0.44 with pure PIC, for every scheme.  The test asserts
+# the loss exceeds PIC_LOSS at pic = 0.05 (FLIP loses 7e-6).
+PIC_LOSS = 1e-2
 
 
 @dataclass
