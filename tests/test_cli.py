@@ -62,7 +62,8 @@ def test_scene_file_errors(tmp_path):
 
 
 def bench(threads, interp="ugimp"):
-    r = cli("bench", "--particles", 4000, "--steps", 20, "--interp", interp,
+    # above 4096 particles, below which the core runs on one thread
+    r = cli("bench", "--particles", 6000, "--steps", 20, "--interp", interp,
             "--threads", threads)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
