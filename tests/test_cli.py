@@ -77,6 +77,6 @@ def test_bench_json_and_thread_checksums():
         assert {"pups", "particles", "steps", "threads", "interp", "scheme", "seconds",
                 "checksum", "openmp"} <= set(rec)
         assert rec["steps"] == 20 and rec["interp"] == "ugimp" and rec["pups"] > 0
-        assert abs(rec["particles"] - 4000) < 400
+        assert abs(rec["particles"] - 6000) < 600
     assert (one["threads"], two["threads"]) == (1, 2)
     assert one["checksum"] == two["checksum"]
