@@ -15,7 +15,8 @@
     case 104: fn(__VA_ARGS__, 0, 4); break;                       \
     case 116: fn(__VA_ARGS__, 0, 16); break;                      \
     case 136: fn(__VA_ARGS__, 0, 36); break;                      \
-    default: fn(__VA_ARGS__, 0, 64); break;                       \
+    case 164: fn(__VA_ARGS__, 0, 64); break;                      \
+    default: fn(__VA_ARGS__, 0, (int)(s)->K); break;              \
     }
 
 /* Visit the stencil entries of particle p, binding nd (padded node index),
