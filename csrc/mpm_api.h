@@ -74,6 +74,14 @@ typedef enum {
     MPM_GRID_FINT = 3       /* (2, nodes): nodal internal force only [N/m] */
 } mpm_grid_field;
 
+typedef enum {
+    MPM_MC_ELASTIC = 0,           /* f <= 0: trial stress kept as it is */
+    MPM_MC_PLANE = 1,             /* returned to the yield plane (region I) */
+    MPM_MC_COMPRESSION_LINE = 2,  /* returned to the line sigma_2 = sigma_3 (region II) */
+    MPM_MC_EXTENSION_LINE = 3,    /* returned to the line sigma_1 = sigma_2 (region III) */
+    MPM_MC_APEX = 4               /* returned to the apex c cot(phi) (1, 1, 1) */
+} mpm_mc_region;
+
 /* ------------------------------------------------------------ specs */
 typedef struct {
     double origin[2];   /* lower-left corner of the box [m] */
@@ -227,3 +235,24 @@ mpm_status mpm_interp_weights(mpm_ctx *ctx, const mpm_grid_spec *grid, int inter
                               const double *half, const double *F,
                               int64_t *node_i, int64_t *node_j, double *w,
                               double *gx, double *gy);
+
+/* ------------------------------------------------------------ plasticity */
+/* Return n trial stresses (3x3 symmetric, row-major, 9 doubles each, tension
+ * positive, Pa) to the Mohr-Coulomb surface (seed Eq. 32) with plastic
+ * potential angle psi (Eq. 34), linear isotropic elasticity (E, nu),
+ * cohesion c [Pa], friction phi and dilation psi [degrees]: the closed-form
+ * return of Clausen, Damkilde & Andersen (2006, 2007), no iterations.
+ * Only the upper triangle of each trial is read.  Elastic trials are copied
+ * bit for bit.  With psi = 0 a trial whose mean stress exceeds c cot(phi)
+ * has no admissible return and goes to the apex (tension cut-off).
+ * @param[in]  n        number of stresses, >= 0
+ * @param[in]  trial    (n, 3, 3) trial stresses [Pa]
+ * @param[in]  E, nu    Young's modulus [Pa] > 0, Poisson's ratio in (-1, 0.5)
+ * @param[in]  c        cohesion [Pa] >= 0
+ * @param[in]  phi_deg  friction angle [deg] in [0, 90)
+ * @param[in]  psi_deg  dilation angle [deg] in [0, phi]; c > 0 or phi > 0
+ * @param[out] out      (n, 3, 3) returned stresses [Pa]; may be trial itself
+ * @param[out] region   (n) mpm_mc_region of each point
+ * @return MPM_OK, MPM_EINVAL (bad parameter, NULL array, non-finite trial). */
+mpm_status mpm_mc_return(mpm_ctx *ctx, int64_t n, const double *trial, double E, double nu,
+                         double c, double phi_deg, double psi_deg, double *out, int32_t *region);

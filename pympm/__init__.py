@@ -21,6 +21,7 @@ from . import geometry, io
 from .geometry import ParticleSet
 from .grid import Grid, interp_weights
 from .materials import Elastic, Material
+from .plasticity import mohr_coulomb_return
 from .scene_file import load_scene
 from .sim import NotSettledWarning, Scene, Simulation
 
