@@ -13,21 +13,6 @@
 
 #include "mpm_internal.h"
 
-/* Constants of one material, all derived once from (E, nu, c, phi, psi). */
-typedef struct {
-    double k;            /* (1 + sin phi) / (1 - sin phi) [-] */
-    double sc;           /* sigma_c = 2 c cos phi / (1 - sin phi) [Pa] */
-    double m;            /* (1 + sin psi) / (1 - sin psi) [-] */
-    double apex;         /* sigma_a = sigma_c / (k - 1) = c cot phi [Pa]; 0 without apex */
-    int has_apex;        /* phi > 0 */
-    double Rp[3];        /* plane corrector direction D b / (a^T D b) [-] */
-    double pc[3], rc[3]; /* compression line (sigma_2 = sigma_3): p_c + t r_c [Pa], [-] */
-    double pe[3], re[3]; /* extension line (sigma_1 = sigma_2): p_e + t r_e */
-    double Nc[3], Ncr;   /* N = (D b) x (D b_2) and N . r_c for the compression-line parameter */
-    double Ne[3], Ner;   /* N = (D b) x (D b_3) and N . r_e for the extension-line parameter */
-    double nc[3], ne[3]; /* normals of the boundary planes I/II and I/III */
-    double tc_apex, te_apex; /* line parameters of the apex [Pa] */
-} mpm_mc_params;
 
 /* Validate (E > 0, -1 < nu < 0.5, c >= 0, 0 <= phi < 90, 0 <= psi <= phi,
  * c > 0 or phi > 0; angles in degrees) and fill *p.

@@ -20,7 +20,7 @@ from ._core import (BoundsError, ConvergenceError, InvalidInputError, JacobianEr
 from . import geometry, io
 from .geometry import ParticleSet
 from .grid import Grid, interp_weights
-from .materials import Elastic, Material
+from .materials import Elastic, Material, MohrCoulomb
 from .plasticity import mohr_coulomb_return
 from .scene_file import load_scene
 from .sim import NotSettledWarning, Scene, Simulation
@@ -39,7 +39,7 @@ def c_version():
 __all__ = [
     "__version__", "MpmError", "OutOfMemoryError", "InvalidInputError", "BoundsError",
     "JacobianError", "NonFiniteError", "ConvergenceError", "OutputError", "RunInterrupted",
-    "UnstableError", "geometry", "io", "ParticleSet", "Grid", "interp_weights", "Elastic",
+    "UnstableError", "geometry", "io", "ParticleSet", "Grid", "interp_weights", "Elastic", "MohrCoulomb",
     "Material", "load_scene", "Scene", "Simulation", "NotSettledWarning", "openmp",
     "c_version",
 ]

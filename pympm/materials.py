@@ -10,7 +10,7 @@ import numpy as np
 
 from ._core import InvalidInputError, lib
 
-__all__ = ["Material", "Elastic", "register", "REGISTRY", "from_dict"]
+__all__ = ["Material", "Elastic", "MohrCoulomb", "register", "REGISTRY", "from_dict"]
 
 
 @dataclass(frozen=True)
@@ -89,6 +89,42 @@ class Elastic(Material):
         """P-wave speed in plane strain, sqrt(E (1-nu) / ((1+nu)(1-2nu) rho)) [m/s]."""
         E, nu = self.E, self.nu
         return float(np.sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * self.rho)))
+
+
+@register("mohr-coulomb", lib.MPM_MAT_MOHR_COULOMB, ("E", "nu", "c", "phi", "psi"), n_state=2)
+class MohrCoulomb(Elastic):
+    """Mohr-Coulomb plasticity with linear isotropic elasticity (plane strain).
+
+    Yield function seed Eq. (32), plastic potential with dilation angle psi
+    (Eq. 34), closed-form return in principal stress space (Clausen,
+    Damkilde & Andersen 2006, 2007).  State variables per particle:
+    accumulated plastic shear strain and plastic volumetric strain.
+
+    Parameters
+    ----------
+    E : float
+        Young's modulus [Pa], > 0.
+    nu : float
+        Poisson's ratio [-], in (-1, 0.5).
+    rho : float
+        Density [kg/m^3], > 0.
+    c : float
+        Cohesion [Pa], >= 0.
+    phi : float
+        Friction angle [degrees], in [0, 90).
+    psi : float
+        Dilation angle [degrees], in [0, phi]; c > 0 or phi > 0.
+    """
+
+    def __init__(self, E, nu, rho, c, phi, psi=0.0):
+        super().__init__(E, nu, rho)
+        self.c = float(c)
+        self.phi = float(phi)
+        self.psi = float(psi)
+
+    def __repr__(self):
+        return (f"MohrCoulomb(E={self.E!r}, nu={self.nu!r}, rho={self.rho!r}, c={self.c!r}, "
+                f"phi={self.phi!r}, psi={self.psi!r})")
 
 
 def _positive(value, name):
