@@ -177,21 +177,40 @@ static void tile_range(const mpm_grid *g, int64_t t, int64_t *i0, int64_t *i1, i
             }                                                                        \
     }
 
+/* Nodal velocity of node n (padded column i, row j) with the boundary
+ * conditions; `regions` (a tile constant, so the compiler drops the call
+ * where it is 0) applies the velocity regions of rmask. */
+static inline void node_velocity(const mpm_sim *s, int64_t n, int64_t i, int64_t j, int regions,
+                                 unsigned rmask)
+{
+    const mpm_grid *g = &s->g;
+    const double m = g->mp[4 * n];
+    double vx = m > 0.0 ? g->mp[4 * n + 1] / m : 0.0;
+    double vy = m > 0.0 ? g->mp[4 * n + 2] / m : 0.0;
+    const unsigned char b = g->bcmask[n];
+    if (b & 1) vx = 0.0;
+    if (b & 2) vy = 0.0;
+    if (regions) mpm_vbc_apply(s, rmask, i, j, m, 0.0, 0.0, 0.0, 0.0, &vx, &vy, NULL);
+    g->v[2 * n] = vx;
+    g->v[2 * n + 1] = vy;
+}
+
 void mpm_grid_velocity(mpm_sim *s)
 {
-    mpm_grid *g = &s->g;
-    double *restrict mp = g->mp, *restrict v = g->v;
-    const unsigned char *restrict bcm = g->bcmask;
-    FOR_ACTIVE_NODES(s, g, {
-        const double m = mp[4 * n];
-        double vx = m > 0.0 ? mp[4 * n + 1] / m : 0.0;
-        double vy = m > 0.0 ? mp[4 * n + 2] / m : 0.0;
-        const unsigned char b = bcm[n];
-        if (b & 1) vx = 0.0;
-        if (b & 2) vy = 0.0;
-        v[2 * n] = vx;
-        v[2 * n + 1] = vy;
-    })
+    const mpm_grid *g = &s->g;
+#pragma omp parallel for schedule(static) num_threads(s->nthreads)
+    for (int64_t k = 0; k < g->n_active; k++) {
+        int64_t i0, i1, j0, j1;
+        tile_range(g, g->active[k], &i0, &i1, &j0, &j1);
+        const unsigned rm = s->n_vreg ? mpm_vbc_tile_mask(s, i0, i1, j0, j1) : 0u;
+        if (!rm) {
+            for (int64_t j = j0; j < j1; j++)
+                for (int64_t i = i0; i < i1; i++) node_velocity(s, j * g->nxn + i, i, j, 0, 0u);
+        } else {
+            for (int64_t j = j0; j < j1; j++)
+                for (int64_t i = i0; i < i1; i++) node_velocity(s, j * g->nxn + i, i, j, 1, rm);
+        }
+    }
 }
 
 void mpm_grid_clear_momentum(mpm_sim *s)
@@ -202,44 +221,74 @@ void mpm_grid_clear_momentum(mpm_sim *s)
     })
 }
 
+/* Grid update of node n (padded column i, row j): damping, light-node
+ * guard, momentum update, boundary conditions, then (with `regions`, a
+ * tile constant) the velocity regions of rmask, whose reactions add into
+ * part. */
+static inline void node_update(const mpm_sim *s, int64_t n, int64_t i, int64_t j, int regions,
+                               unsigned rmask, double *part)
+{
+    const mpm_grid *g = &s->g;
+    const double dt = s->solver.dt, inv_dt = 1.0 / dt, alpha = s->solver.damping;
+    double *restrict mp = g->mp, *restrict f = g->f, *restrict aw = g->aw;
+    const double m = mp[4 * n];
+    if (m <= 0.0) {
+        aw[4 * n] = aw[4 * n + 1] = aw[4 * n + 2] = aw[4 * n + 3] = 0.0;
+        return;
+    }
+    const double inv_m = 1.0 / m;
+    const double v0x = mp[4 * n + 1] * inv_m, v0y = mp[4 * n + 2] * inv_m;
+    const double f0x = f[2 * n], f0y = f[2 * n + 1];
+    double fx = f0x, fy = f0y;
+    /* Local non-viscous damping (Cundall 1987): a force of
+     * magnitude alpha |f| opposing the nodal velocity. */
+    if (alpha > 0.0) {
+        fx -= alpha * fabs(fx) * (v0x > 0.0 ? 1.0 : (v0x < 0.0 ? -1.0 : 0.0));
+        fy -= alpha * fabs(fy) * (v0y > 0.0 ? 1.0 : (v0y < 0.0 ? -1.0 : 0.0));
+    }
+    /* Light nodes (a stencil barely touching them) take no
+     * force: f/m would be large and throw particles off. */
+    if (m < s->m_light) fx = fy = 0.0;
+    double wx = v0x + dt * fx * inv_m, wy = v0y + dt * fy * inv_m;
+    const unsigned char b = g->bcmask[n];
+    if (b & 1) wx = 0.0;
+    if (b & 2) wy = 0.0;
+    /* Prescribed velocities override the box sides; the reaction uses the
+     * undamped force (velocity_bc.c). */
+    if (regions) mpm_vbc_apply(s, rmask, i, j, m, v0x, v0y, f0x, f0y, &wx, &wy, part);
+    /* The acceleration includes the boundary reaction, so the
+     * FLIP update sees the constraint. */
+    aw[4 * n] = (wx - v0x) * inv_dt;
+    aw[4 * n + 1] = (wy - v0y) * inv_dt;
+    aw[4 * n + 2] = wx;
+    aw[4 * n + 3] = wy;
+    mp[4 * n + 1] = wx * m;
+    mp[4 * n + 2] = wy * m;
+    f[2 * n] = fx;
+    f[2 * n + 1] = fy;
+}
+
 void mpm_grid_update(mpm_sim *s)
 {
-    mpm_grid *g = &s->g;
-    const double dt = s->solver.dt, inv_dt = 1.0 / dt, alpha = s->solver.damping;
-    const double m_light = s->m_light;
-    double *restrict mp = g->mp, *restrict f = g->f, *restrict aw = g->aw;
-    const unsigned char *restrict bcm = g->bcmask;
-    FOR_ACTIVE_NODES(s, g, {
-        const double m = mp[4 * n];
-        if (m <= 0.0) {
-            aw[4 * n] = aw[4 * n + 1] = aw[4 * n + 2] = aw[4 * n + 3] = 0.0;
-            continue;
+    const mpm_grid *g = &s->g;
+    const int nreg = s->n_vreg;
+#pragma omp parallel for schedule(static) num_threads(s->nthreads)
+    for (int64_t k = 0; k < g->n_active; k++) {
+        int64_t i0, i1, j0, j1;
+        tile_range(g, g->active[k], &i0, &i1, &j0, &j1);
+        const unsigned rm = nreg ? mpm_vbc_tile_mask(s, i0, i1, j0, j1) : 0u;
+        if (!rm) {
+            if (nreg) s->vreg_tmask[k] = 0;
+            for (int64_t j = j0; j < j1; j++)
+                for (int64_t i = i0; i < i1; i++) node_update(s, j * g->nxn + i, i, j, 0, 0u, NULL);
+        } else {
+            /* this tile's own slot of partial reactions (summed in tile order below) */
+            double *part = s->vreg_part + (size_t)k * (2 * MPM_MAX_VREGIONS);
+            for (int c = 0; c < 2 * MPM_MAX_VREGIONS; c++) part[c] = 0.0;
+            s->vreg_tmask[k] = (unsigned char)rm;
+            for (int64_t j = j0; j < j1; j++)
+                for (int64_t i = i0; i < i1; i++) node_update(s, j * g->nxn + i, i, j, 1, rm, part);
         }
-        const double inv_m = 1.0 / m;
-        const double v0x = mp[4 * n + 1] * inv_m, v0y = mp[4 * n + 2] * inv_m;
-        double fx = f[2 * n], fy = f[2 * n + 1];
-        /* Local non-viscous damping (Cundall 1987): a force of
-         * magnitude alpha |f| opposing the nodal velocity. */
-        if (alpha > 0.0) {
-            fx -= alpha * fabs(fx) * (v0x > 0.0 ? 1.0 : (v0x < 0.0 ? -1.0 : 0.0));
-            fy -= alpha * fabs(fy) * (v0y > 0.0 ? 1.0 : (v0y < 0.0 ? -1.0 : 0.0));
-        }
-        /* Light nodes (a stencil barely touching them) take no
-         * force: f/m would be large and throw particles off. */
-        if (m < m_light) fx = fy = 0.0;
-        double wx = v0x + dt * fx * inv_m, wy = v0y + dt * fy * inv_m;
-        const unsigned char b = bcm[n];
-        if (b & 1) wx = 0.0;
-        if (b & 2) wy = 0.0;
-        /* The acceleration includes the boundary reaction, so the
-         * FLIP update sees the constraint. */
-        aw[4 * n] = (wx - v0x) * inv_dt;
-        aw[4 * n + 1] = (wy - v0y) * inv_dt;
-        aw[4 * n + 2] = wx;
-        aw[4 * n + 3] = wy;
-        mp[4 * n + 1] = wx * m;
-        mp[4 * n + 2] = wy * m;
-        f[2 * n] = fx;
-        f[2 * n + 1] = fy;
-    })
+    }
+    if (nreg) mpm_vbc_reduce(s);
 }

@@ -261,3 +261,36 @@ mpm_status mpm_interp_weights(mpm_ctx *ctx, const mpm_grid_spec *grid, int inter
  * @return MPM_OK, MPM_EINVAL (bad parameter, NULL array, non-finite trial). */
 mpm_status mpm_mc_return(mpm_ctx *ctx, int64_t n, const double *trial, double E, double nu,
                          double c, double phi_deg, double psi_deg, double *out, int32_t *region);
+
+/* ------------------------------------------------------------ velocity regions */
+/* Prescribe velocity components on the grid nodes inside the box
+ * [x0, x1] x [y0, y1] (bounds included, ghost nodes too), for footings,
+ * loading plates and moving walls.  Applied in every grid update like a
+ * fixed boundary, after the box sides (a region overrides a side on the
+ * components it prescribes; of overlapping regions the one added last wins):
+ * the FLIP acceleration includes the reaction.  Up to 8 regions.
+ * @param[in]  box   x0, x1, y0, y1 [m], finite, x0 <= x1, y0 <= y1;
+ *                   must contain at least one node of the padded grid
+ * @param[in]  mask  bit 0: prescribe x, bit 1: prescribe y (1, 2 or 3)
+ * @param[in]  vx, vy  prescribed velocity [m/s] (a component not in mask is ignored)
+ * @param[out] id    region id, 0..7
+ * @return MPM_OK, MPM_EINVAL (bad argument, no node inside, too many regions). */
+mpm_status mpm_sim_add_velocity_region(mpm_ctx *ctx, mpm_sim *sim, const double box[4], int mask,
+                                       double vx, double vy, int *id);
+/* Change the prescribed velocity of region id [m/s] (takes effect in the next step).
+ * @return MPM_OK, MPM_EINVAL (unknown id, non-finite velocity). */
+mpm_status mpm_sim_set_velocity_region(mpm_ctx *ctx, mpm_sim *sim, int id, double vx, double vy);
+/* Move region id to a new box (checked as in mpm_sim_add_velocity_region),
+ * e.g. to follow a footing as it settles; takes effect in the next step.
+ * @return MPM_OK, MPM_EINVAL (unknown id, bad box, no node inside). */
+mpm_status mpm_sim_move_velocity_region(mpm_ctx *ctx, mpm_sim *sim, int id, const double box[4]);
+/* Reaction force [N/m] the region exerted on the material in the last step:
+ * the sum over its nodes (and prescribed components) of
+ * m_i (v_prescribed - v_free) / dt, v_free = v_i + dt f_i / m_i with the
+ * nodal velocity from P2G and the total nodal force f_i before local
+ * damping, i.e. the momentum rate imposed minus the unbalanced nodal force.
+ * Zero before the first step.  Bitwise identical for any thread count.
+ * @param[out] out  reaction x, y [N/m]
+ * @return MPM_OK, MPM_EINVAL (unknown id, NULL output). */
+mpm_status mpm_sim_velocity_region_reaction(mpm_ctx *ctx, const mpm_sim *sim, int id,
+                                            double out[2]);

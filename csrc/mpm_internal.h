@@ -147,6 +147,17 @@ extern const int mpm_material_kind_count;
 /* Stored elastic energy density of stress s [J/m^3] (linear isotropic). */
 double mpm_material_energy_density(const mpm_material *m, const double s[4]);
 
+/* ------------------------------------------------------ velocity regions */
+#define MPM_MAX_VREGIONS 8
+
+typedef struct {
+    double box[4];             /* x0, x1, y0, y1 [m] as given */
+    int64_t i0, i1, j0, j1;    /* padded node index ranges inside the box, inclusive */
+    int mask;                  /* bit 0: x prescribed, bit 1: y */
+    double v[2];               /* prescribed velocity [m/s] */
+    double reaction[2];        /* reaction of the last grid update [N/m] */
+} mpm_vregion;
+
 /* ------------------------------------------------------------ simulation */
 typedef struct {
     int64_t p;       /* first failing particle, or -1 */
@@ -187,6 +198,14 @@ struct mpm_sim {
     int sorted;               /* perm and tile lists are valid for ptile */
     int reach[4];             /* stencil reach measured with the stencils in sn */
     mpm_timing timing;
+    /* Velocity regions (velocity_bc.c).  vreg_part holds per active tile k
+     * the partial reactions 2 * MPM_MAX_VREGIONS at [k * 2 * MPM_MAX_VREGIONS],
+     * vreg_tmask[k] which regions touch that tile (0: none, the fast path);
+     * both ntiles long, allocated with the first region. */
+    mpm_vregion vreg[MPM_MAX_VREGIONS];
+    int n_vreg;
+    double *vreg_part;
+    unsigned char *vreg_tmask;
 };
 
 /* One time step (phases in step.c, transfers in p2g.c, g2p.c). */
@@ -210,6 +229,18 @@ void mpm_grid_velocity(mpm_sim *s);
 void mpm_grid_update(mpm_sim *s);
 /* Zero the momentum of the active nodes (MUSL remaps it). */
 void mpm_grid_clear_momentum(mpm_sim *s);
+
+/* Velocity regions (velocity_bc.c). */
+/* Bit r set if region r holds a node of the node range [i0, i1) x [j0, j1). */
+unsigned mpm_vbc_tile_mask(const mpm_sim *s, int64_t i0, int64_t i1, int64_t j0, int64_t j1);
+/* Apply the regions in rmask to node (i, j) (padded indices): overwrite the
+ * prescribed components of (*wx, *wy).  part (may be NULL): add this node's
+ * reaction m (v_prescribed - v_free) / dt to part[2 r + c] of the region r
+ * owning component c, v_free = v0 + dt f / m with the undamped force f. */
+void mpm_vbc_apply(const mpm_sim *s, unsigned rmask, int64_t i, int64_t j, double m, double v0x,
+                   double v0y, double fx, double fy, double *wx, double *wy, double *part);
+/* Sum the per-tile partial reactions in tile order into vreg[r].reaction. */
+void mpm_vbc_reduce(mpm_sim *s);
 
 /* Grid to particle (g2p.c). */
 /* Particle velocity and position update (USL: and the stress update).

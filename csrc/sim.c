@@ -80,6 +80,8 @@ void mpm_sim_free(mpm_sim *s)
     free(s->tile_count);
     free(s->ctiles[0]);
     free(s->ptiles_all);
+    free(s->vreg_part);
+    free(s->vreg_tmask);
     free(s);
 }
 

@@ -461,6 +461,87 @@ class Simulation:
         _check(lib.mpm_sim_drive(self._ctx, self._ptr, ffi.from_buffer("double[]", L),
                                  int(steps)), self._ctx)
 
+    def add_velocity_region(self, box, vx=None, vy=None):
+        """Prescribe nodal velocities inside a box (footing, loading plate, moving wall).
+
+        In every grid update the given components of the nodes inside
+        ``box`` (bounds included) are set, like a fixed boundary; the
+        region is fixed in space.  At most 8 regions.
+
+        Parameters
+        ----------
+        box : (x0, x1, y0, y1)
+            Region [m]; must hold at least one grid node.
+        vx, vy : float or None
+            Prescribed velocity [m/s]; None leaves that component free
+            (at least one must be given).
+
+        Returns
+        -------
+        int
+            Region id for :meth:`set_velocity_region` and
+            :meth:`velocity_region_reaction`.
+        """
+        b = np.ascontiguousarray(box, dtype=np.float64).reshape(-1)
+        if b.size != 4:
+            raise InvalidInputError(f"box: expected (x0, x1, y0, y1), got {box!r}")
+        mask = (1 if vx is not None else 0) | (2 if vy is not None else 0)
+        if mask == 0:
+            raise InvalidInputError("add_velocity_region: give vx, vy or both")
+        rid = ffi.new("int *")
+        _check(lib.mpm_sim_add_velocity_region(
+            self._ctx, self._ptr, ffi.from_buffer("double[]", b), mask,
+            float(vx) if vx is not None else 0.0, float(vy) if vy is not None else 0.0, rid),
+            self._ctx)
+        self._vregion_mask = getattr(self, "_vregion_mask", {})
+        self._vregion_mask[int(rid[0])] = mask
+        return int(rid[0])
+
+    def set_velocity_region(self, id, vx=None, vy=None):
+        """Change the prescribed velocity [m/s] of region ``id`` (from the next step).
+
+        Give a value for each component the region prescribes and None for
+        each it leaves free.
+        """
+        mask = getattr(self, "_vregion_mask", {}).get(int(id))
+        if mask is None:
+            raise InvalidInputError(f"id: unknown velocity region {id!r}")
+        for bit, name, val in ((1, "vx", vx), (2, "vy", vy)):
+            if val is None and mask & bit:
+                raise InvalidInputError(f"{name}: region {id} prescribes it; give a value")
+            if val is not None and not mask & bit:
+                raise InvalidInputError(f"{name}: region {id} leaves it free")
+        _check(lib.mpm_sim_set_velocity_region(
+            self._ctx, self._ptr, int(id), float(vx) if vx is not None else 0.0,
+            float(vy) if vy is not None else 0.0), self._ctx)
+
+    def move_velocity_region(self, id, box):
+        """Move region ``id`` to ``box`` = (x0, x1, y0, y1) [m] (from the next step),
+        e.g. to follow a footing as it settles; the box must hold a grid node."""
+        b = np.ascontiguousarray(box, dtype=np.float64).reshape(-1)
+        if b.size != 4:
+            raise InvalidInputError(f"box: expected (x0, x1, y0, y1), got {box!r}")
+        _check(lib.mpm_sim_move_velocity_region(self._ctx, self._ptr, int(id),
+                                                ffi.from_buffer("double[]", b)), self._ctx)
+
+    def velocity_region_reaction(self, id):
+        """Reaction force the region exerted on the material in the last step.
+
+        The sum over its nodes of m (v_prescribed - v_free) / dt, i.e. the
+        imposed momentum rate minus the unbalanced nodal force (before
+        local damping); zero before the first step.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            Force x, y per unit thickness [N/m].
+        """
+        out = np.zeros(2)
+        _check(lib.mpm_sim_velocity_region_reaction(self._ctx, self._ptr, int(id),
+                                                    ffi.from_buffer("double[]", out)),
+               self._ctx)
+        return out
+
     def energy(self):
         """Energies [J/m], momentum (2,) [kg/s] and mass [kg/m] of the particles."""
         e = ffi.new("mpm_energy *")

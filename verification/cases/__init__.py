@@ -16,6 +16,8 @@ CASES = [
     "homogeneous",   # homogeneous deformation: grid-crossing internal force
     "bar",           # axial vibration of a bar: convergence in h
     "column",        # elastic column under self-weight
+    "mc_element",    # Mohr-Coulomb element tests: biaxial compression, simple shear
+    "footing",       # undrained strip footing against Prandtl's (2 + pi) c
 ]
 
 
