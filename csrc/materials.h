@@ -21,6 +21,11 @@ static inline int mpm_elastic_update(const mpm_material *m, double *state, int64
     return MPM_OK;
 }
 
+/* Mohr-Coulomb stress update (materials.c), called directly rather than
+ * through the table so that the compiler may inline it. */
+int mpm_mohr_coulomb_update(const mpm_material *m, double *state, int64_t sstride,
+                            const double de[4], double s[4]);
+
 /* Stress update of one particle: the trial-and-returned stress S of the
  * material for the strain increment de; s holds sigma^k on entry. */
 static inline int mpm_material_update(const mpm_material *m, double *state, int64_t sstride,
@@ -28,6 +33,7 @@ static inline int mpm_material_update(const mpm_material *m, double *state, int6
 {
     switch (m->kind) {
     case MPM_MAT_ELASTIC: return mpm_elastic_update(m, state, sstride, de, s);
+    case MPM_MAT_MOHR_COULOMB: return mpm_mohr_coulomb_update(m, state, sstride, de, s);
     default: return mpm_material_kinds[m->kind].update(m, state, sstride, de, s);
     }
 }

@@ -208,8 +208,10 @@ static void jacobi3(double A[3][3], double V[3][3])
 static void eig2(double sxx, double syy, double sxy, double *hi, double *lo, double *c,
                  double *s)
 {
+    /* sqrt rather than hypot: hypot's overflow care cost 15 % of a fully
+     * plastic step, and squares of stresses below 1e150 Pa cannot overflow */
     const double mean = 0.5 * (sxx + syy), d = 0.5 * (sxx - syy);
-    const double r = hypot(d, sxy);
+    const double r = sqrt(d * d + sxy * sxy);
     *hi = mean + r;
     *lo = mean - r;
     double vx, vy;
@@ -223,7 +225,7 @@ static void eig2(double sxx, double syy, double sxy, double *hi, double *lo, dou
         vx = sxy;
         vy = r - d;
     }
-    const double nv = hypot(vx, vy);
+    const double nv = sqrt(vx * vx + vy * vy);
     *c = vx / nv;
     *s = vy / nv;
 }
@@ -281,6 +283,15 @@ int mpm_mc_return_point(const mpm_mc_params *p, const double trial[9], double ou
 
 int mpm_mc_return_point_ps(const mpm_mc_params *p, double s[4])
 {
+    /* An elastic trial costs the principal values and the yield test only
+     * (the same arithmetic as eig2 and mpm_mc_return_principal). */
+    {
+        const double mean = 0.5 * (s[0] + s[1]), d = 0.5 * (s[0] - s[1]);
+        const double r = sqrt(d * d + s[3] * s[3]);
+        const double hi = mean + r, lo = mean - r;
+        const double smin = lo < s[2] ? lo : s[2], smax = hi > s[2] ? hi : s[2];
+        if (!(p->k * smax - smin - p->sc > 0.0)) return MPM_MC_ELASTIC;
+    }
     double hi, lo, c, sn;
     eig2(s[0], s[1], s[3], &hi, &lo, &c, &sn);
     const double lam[3] = {hi, lo, s[2]};
