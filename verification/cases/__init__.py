@@ -18,6 +18,7 @@ CASES = [
     "column",        # elastic column under self-weight
     "mc_element",    # Mohr-Coulomb element tests: biaxial compression, simple shear
     "footing",       # undrained strip footing against Prandtl's (2 + pi) c
+    "slope",         # drained sand slope: stable below phi, fails above
 ]
 
 
