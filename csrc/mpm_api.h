@@ -51,7 +51,7 @@ typedef enum {
     MPM_MAT_ELASTIC = 0,       /* linear isotropic elasticity; params {E [Pa], nu [-]} */
     MPM_MAT_MOHR_COULOMB = 1   /* Mohr-Coulomb (seed Eqs. 32-34), Clausen return;
                                 * params {E [Pa], nu [-], c [Pa], phi [deg], psi [deg]};
-                                * state {accumulated plastic shear strain
+                                * state {equivalent plastic strain
                                 * sqrt(2/3 de_p:de_p) summed over steps [-],
                                 * accumulated plastic volumetric strain [-]} */
 } mpm_material_kind;

@@ -98,7 +98,9 @@ class MohrCoulomb(Elastic):
     Yield function seed Eq. (32), plastic potential with dilation angle psi
     (Eq. 34), closed-form return in principal stress space (Clausen,
     Damkilde & Andersen 2006, 2007).  State variables per particle:
-    accumulated plastic shear strain and plastic volumetric strain.
+    the equivalent plastic strain sqrt(2/3 de_p:de_p) summed over steps
+    (on the yield plane gamma_p sqrt(1/3 + sin^2 psi / 9)) and the plastic
+    volumetric strain.
 
     Parameters
     ----------
