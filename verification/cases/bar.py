@@ -29,6 +29,7 @@ import numpy as np
 
 import pympm
 from pympm.geometry import rectangle
+from verification.convergence import fit_order
 
 INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 
@@ -204,13 +205,6 @@ def energy_drift(result):
     X = result.X
     e0 = 0.5 * p.rho * np.sum((p.L / p.nx / p.ppc) ** 2 * exact(X, 0.0, p)["v"] ** 2)
     return float((result.energy[-1] - e0) / e0 / p.periods)
-
-
-def fit_order(h, e):
-    """Least-squares slope of log e against log h (the measured order)."""
-    h, e = np.asarray(h, float), np.asarray(e, float)
-    ok = e > 0
-    return float(np.polyfit(np.log(h[ok]), np.log(e[ok]), 1)[0])
 
 
 def sweep(params=None, nxs=NXS, interps=INTERPS):

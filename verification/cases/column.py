@@ -47,6 +47,7 @@ import numpy as np
 
 import pympm
 from pympm.geometry import ParticleSet, rectangle
+from verification.convergence import fit_order
 
 INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 
@@ -288,13 +289,6 @@ def settlement(result):
 def speed_ratio(result):
     """Largest particle speed seen / (2 g H / c) [-]."""
     return result.vmax / speed_bound(result.params)
-
-
-def fit_order(h, e):
-    """Least-squares slope of log e against log h (the measured order)."""
-    h, e = np.asarray(h, float), np.asarray(e, float)
-    ok = e > 0
-    return float(np.polyfit(np.log(h[ok]), np.log(e[ok]), 1)[0])
 
 
 def sweep(params=None, nys=NYS, interps=INTERPS):
