@@ -14,6 +14,10 @@ MPM_INLINE void force_k(const mpm_sim *s, int64_t p, double bx, double by, doubl
     const double sxx = V * P->stress[p], syy = V * P->stress[n + p];
     const double sxy = V * P->stress[3 * n + p];
     const double mbx = P->mass[p] * bx, mby = P->mass[p] * by;
+    if (W) {
+        mpm_tp_force(s, p, f, mbx, mby, sxx, syy, sxy, W);
+        return;
+    }
     MPM_FOR_ENTRIES(s, p, W, K, {
         double *q = f + 2 * (size_t)nd;
         q[0] += mbx * w - (sxx * gx + sxy * gy);
@@ -33,12 +37,17 @@ MPM_INLINE void mass_momentum_k(const mpm_sim *s, int64_t p, int with_mass, cons
     double *restrict mp = nf->mp;
     const double m = P->mass[p], mm = with_mass ? m : 0.0;
     const double mvx = m * P->vel[p], mvy = m * P->vel[P->n + p];
-    MPM_FOR_ENTRIES(s, p, W, K, {
-        double *q = mp + 4 * (size_t)nd;
-        q[0] += w * mm;
-        q[1] += w * mvx;
-        q[2] += w * mvy;
-    });
+    if (W) {
+        const double v4[4] = {mm, mvx, mvy, 0.0};
+        mpm_tp_spread4(s, p, mp, v4, W);
+    } else {
+        MPM_FOR_ENTRIES(s, p, W, K, {
+            double *q = mp + 4 * (size_t)nd;
+            q[0] += w * mm;
+            q[1] += w * mvx;
+            q[2] += w * mvy;
+        });
+    }
     if (with_mass && nf->cs) {
         const int64_t n = P->n;
         const double msx = m * P->stress[p], msy = m * P->stress[n + p];

@@ -83,19 +83,107 @@ static inline double mpm_det2(const double *F, int64_t n, int64_t p)
     return F[p] * F[3 * n + p] - F[n + p] * F[2 * n + p];
 }
 
+/* Tensor-product stencils (W = 2: MPM, W = 3: uGIMP).  The block of W x W
+ * nodes starts at node sn[p] (rows of nxn nodes); sw holds the 1D factors
+ * Sx[W], dSx[W], Sy[W], dSy[W], with N_ip = Sx Sy, dN_ip/dx = dSx Sy and
+ * dN_ip/dy = Sx dSy.  Every sum over the block is taken row by row: the
+ * x factors combine the nodes of a row, the row's y factor scales the
+ * result.  That halves the products of the entry-by-entry form, and each
+ * node's values are combined as one short vector (node-major fields). */
+#define MPM_TP_BLOCK(s, p, W)                                                   \
+    const int32_t nxn_ = (int32_t)(s)->g.nxn;                                   \
+    const double *restrict t_ = (s)->sw + (size_t)(p) * 4 * (W);                \
+    const double *restrict Sx = t_, *restrict dSx = t_ + (W);                   \
+    const double *restrict Sy = t_ + 2 * (W), *restrict dSy = t_ + 3 * (W);     \
+    const size_t b_ = (size_t)(s)->sn[p];                                       \
+    (void)Sx; (void)dSx; (void)Sy; (void)dSy
+
+/* acc[c] = sum_i N_ip val_i[c], c < 4, for val with 4 values per node. */
+MPM_INLINE void mpm_tp_interp4(const mpm_sim *s, int64_t p, const double *restrict val,
+                               double acc[4], const int W)
+{
+    MPM_TP_BLOCK(s, p, W);
+    double a[4] = {0.0, 0.0, 0.0, 0.0};
+    for (int jb = 0; jb < W; jb++) {
+        const double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
+        double r[4] = {0.0, 0.0, 0.0, 0.0};
+        for (int ia = 0; ia < W; ia++)
+            _Pragma("omp simd") for (int c = 0; c < 4; c++) r[c] += Sx[ia] * row[4 * ia + c];
+        for (int c = 0; c < 4; c++) a[c] += Sy[jb] * r[c];
+    }
+    for (int c = 0; c < 4; c++) acc[c] = a[c];
+}
+
+/* val_i[c] += N_ip v[c], c < 4, for val with 4 values per node. */
+MPM_INLINE void mpm_tp_spread4(const mpm_sim *s, int64_t p, double *restrict val,
+                               const double v[4], const int W)
+{
+    MPM_TP_BLOCK(s, p, W);
+    double a[3][4];
+    for (int ia = 0; ia < W; ia++)
+        for (int c = 0; c < 4; c++) a[ia][c] = Sx[ia] * v[c];
+    for (int jb = 0; jb < W; jb++) {
+        double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
+        for (int ia = 0; ia < W; ia++)
+            _Pragma("omp simd") for (int c = 0; c < 4; c++) row[4 * ia + c] += Sy[jb] * a[ia][c];
+    }
+}
+
+/* f_i += m_p b N_ip - V_p sigma_p . dN_ip with m b = (mbx, mby) and V sigma =
+ * (sxx, syy, sxy); f has 2 values per node. */
+MPM_INLINE void mpm_tp_force(const mpm_sim *s, int64_t p, double *restrict f, double mbx,
+                             double mby, double sxx, double syy, double sxy, const int W)
+{
+    MPM_TP_BLOCK(s, p, W);
+    double A[3][2], B[3][2];
+    for (int ia = 0; ia < W; ia++) {
+        A[ia][0] = mbx * Sx[ia] - sxx * dSx[ia];
+        A[ia][1] = mby * Sx[ia] - sxy * dSx[ia];
+        B[ia][0] = sxy * Sx[ia];
+        B[ia][1] = syy * Sx[ia];
+    }
+    for (int jb = 0; jb < W; jb++) {
+        double *restrict row = f + 2 * (b_ + (size_t)(jb * nxn_));
+        for (int ia = 0; ia < W; ia++)
+            _Pragma("omp simd") for (int c = 0; c < 2; c++) row[2 * ia + c] += Sy[jb] * A[ia][c] - dSy[jb] * B[ia][c];
+    }
+}
+
 /* Velocity gradient L = sum_i v_i (x) dN_ip (seed Eq. 23), row-major;
  * v holds (vx, vy) pairs per node with stride vs doubles. */
 MPM_INLINE void mpm_gather_L(const mpm_sim *s, int64_t p, const double *restrict v, int vs,
                              double L[4], const int W, const int K)
 {
     double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0;
-    MPM_FOR_ENTRIES(s, p, W, K, {
-        const double *q = v + (size_t)vs * (size_t)nd;
-        l0 += q[0] * gx;
-        l2 += q[1] * gx;
-        l1 += q[0] * gy;
-        l3 += q[1] * gy;
-    });
+    if (W) {
+        MPM_TP_BLOCK(s, p, W);
+        double gx[2] = {0.0, 0.0}, gy[2] = {0.0, 0.0};
+        for (int jb = 0; jb < W; jb++) {
+            const double *restrict row = v + (size_t)vs * (b_ + (size_t)(jb * nxn_));
+            double rx[2] = {0.0, 0.0}, ry[2] = {0.0, 0.0};
+            for (int ia = 0; ia < W; ia++)
+                _Pragma("omp simd") for (int c = 0; c < 2; c++) {
+                    rx[c] += dSx[ia] * row[vs * ia + c];
+                    ry[c] += Sx[ia] * row[vs * ia + c];
+                }
+            _Pragma("omp simd") for (int c = 0; c < 2; c++) {
+                gx[c] += Sy[jb] * rx[c];
+                gy[c] += dSy[jb] * ry[c];
+            }
+        }
+        l0 = gx[0];
+        l2 = gx[1];
+        l1 = gy[0];
+        l3 = gy[1];
+    } else {
+        MPM_FOR_ENTRIES(s, p, W, K, {
+            const double *q = v + (size_t)vs * (size_t)nd;
+            l0 += q[0] * gx;
+            l2 += q[1] * gx;
+            l1 += q[0] * gy;
+            l3 += q[1] * gy;
+        });
+    }
     L[0] = l0;
     L[1] = l1;
     L[2] = l2;
