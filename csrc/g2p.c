@@ -35,7 +35,7 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, int restencil, 
     double ax = 0.0, ay = 0.0, wx = 0.0, wy = 0.0;
     if (W) {
         double a[4];
-        mpm_tp_interp4(s, p, aw, a, W);
+        mpm_tp_interp4(s, p, aw, a, W, K);
         ax = a[0];
         ay = a[1];
         wx = a[2];

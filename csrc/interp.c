@@ -30,9 +30,13 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
     d->gauss_n = interp == MPM_INTERP_GAUSS ? gauss_n : 0;
     d->K = mpm_interp_entries(interp, gauss_n);
     d->ngp = 0;
-    d->tp = interp == MPM_INTERP_MPM ? 2 : (interp == MPM_INTERP_UGIMP ? 3 : 0);
-    d->ni = d->tp ? 1 : d->K;
-    d->nd = d->tp ? 4 * d->tp : 3 * d->K;
+    /* every scheme is a sum of tensor-product blocks: MPM one 2 x 2 block,
+     * uGIMP one 3 x 3, Gauss one 2 x 2 block (the hats of the point's cell)
+     * per point */
+    d->tp = interp == MPM_INTERP_UGIMP ? 3 : 2;
+    d->nb = interp == MPM_INTERP_GAUSS ? gauss_n * gauss_n : 1;
+    d->ni = d->tp ? d->nb : d->K;
+    d->nd = d->tp ? 4 * d->tp * d->nb : 3 * d->K;
     if (interp == MPM_INTERP_MPM) {
         d->reach_lo = 0;  /* nodes home .. home + 1 (+ 1 where rounding puts x on the next cell) */
         d->reach_hi = 2;
@@ -103,12 +107,14 @@ mpm_status mpm_interp_weights(mpm_ctx *ctx, const mpm_grid_spec *grid, int inter
             int64_t node;
             double wk, gxk, gyk;
             if (d.tp) {
-                /* expand the tensor product in the integrator's entry order */
-                const int W = d.tp, a = (int)(k % W), b = (int)(k / W);
-                node = nd[0] + (int64_t)b * g.nxn + a;
-                wk = buf[a] * buf[2 * W + b];
-                gxk = buf[W + a] * buf[2 * W + b];
-                gyk = buf[a] * buf[3 * W + b];
+                /* expand the tensor products in the integrator's entry order */
+                const int W = d.tp, bl = (int)(k / (W * W)), e = (int)(k % (W * W));
+                const int a = e % W, b = e / W;
+                const double *t = buf + 4 * W * bl;
+                node = nd[bl] + (int64_t)b * g.nxn + a;
+                wk = t[a] * t[2 * W + b];
+                gxk = t[W + a] * t[2 * W + b];
+                gyk = t[a] * t[3 * W + b];
             } else {
                 node = nd[k];
                 wk = buf[k];

@@ -13,38 +13,30 @@
 #define MPM_INLINE static inline
 #endif
 
-/* Bilinear hat functions of the cell holding (x, y), scaled by wt: four
- * entries.  Returns 1 if the cell's nodes are outside the padded grid. */
-MPM_INLINE int hat4(const mpm_grid *g, double x, double y, double wt, int32_t *node,
-                       double *w, double *gx, double *gy, int64_t *ci, int64_t *cj)
+/* Bilinear hats of the cell holding (x, y), scaled by wt, as one 2 x 2
+ * tensor-product block: lower-left node, and Sx, dSx, Sy, dSy with the
+ * weight in the y factors.  Returns 1 if the cell's nodes are outside the
+ * padded grid; (*ci, *cj) is the cell (padded indices).  With wt = 1 these
+ * are MPM's weights bit for bit. */
+MPM_INLINE int hat_block(const mpm_grid *g, double x, double y, double wt, int32_t *node,
+                         double *t, int64_t *ci, int64_t *cj)
 {
-    const double u = (x - g->ox) * g->inv_h + MPM_PAD;
-    const double v = (y - g->oy) * g->inv_h + MPM_PAD;
+    const double u = (x - g->ox) * g->inv_h + MPM_PAD, v = (y - g->oy) * g->inv_h + MPM_PAD;
     const double fu = floor(u), fv = floor(v);
     if (!(fu >= 0.0 && fu <= (double)(g->nxn - 2) && fv >= 0.0 && fv <= (double)(g->nyn - 2)))
         return 1;
-    const int64_t i = (int64_t)fu, j = (int64_t)fv;
-    const double a = u - fu, b = v - fv;
-    const double ih = g->inv_h * wt;
-    const int32_t n0 = (int32_t)(j * g->nxn + i);
-    node[0] = n0;
-    node[1] = n0 + 1;
-    node[2] = n0 + (int32_t)g->nxn;
-    node[3] = n0 + (int32_t)g->nxn + 1;
-    w[0] = (1.0 - a) * (1.0 - b) * wt;
-    w[1] = a * (1.0 - b) * wt;
-    w[2] = (1.0 - a) * b * wt;
-    w[3] = a * b * wt;
-    gx[0] = -(1.0 - b) * ih;
-    gx[1] = (1.0 - b) * ih;
-    gx[2] = -b * ih;
-    gx[3] = b * ih;
-    gy[0] = -(1.0 - a) * ih;
-    gy[1] = -a * ih;
-    gy[2] = (1.0 - a) * ih;
-    gy[3] = a * ih;
-    *ci = i;
-    *cj = j;
+    const double a = u - fu, b = v - fv, ih = g->inv_h * wt;
+    *ci = (int64_t)fu;
+    *cj = (int64_t)fv;
+    *node = (int32_t)(*cj * g->nxn + *ci);
+    t[0] = 1.0 - a;
+    t[1] = a;
+    t[2] = -g->inv_h;
+    t[3] = g->inv_h;
+    t[4] = (1.0 - b) * wt;
+    t[5] = b * wt;
+    t[6] = -ih;
+    t[7] = ih;
     return 0;
 }
 
@@ -90,24 +82,9 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
 {
     switch (d->interp) {
     case MPM_INTERP_MPM: {
-        /* bilinear hats of the cell holding (x, y), as a 2 x 2 tensor
-         * product; the cell is found as in hat4 so that one Gauss point
-         * reproduces MPM bit for bit */
-        const double u = (x - g->ox) * g->inv_h + MPM_PAD, v = (y - g->oy) * g->inv_h + MPM_PAD;
-        const double fu = floor(u), fv = floor(v);
-        if (!(fu >= 0.0 && fu <= (double)(g->nxn - 2) && fv >= 0.0 && fv <= (double)(g->nyn - 2)))
-            return 1;
-        const double a = u - fu, b = v - fv;
-        node[0] = (int32_t)((int64_t)fv * g->nxn + (int64_t)fu);
-        wbuf[0] = 1.0 - a;
-        wbuf[1] = a;
-        wbuf[2] = -g->inv_h;
-        wbuf[3] = g->inv_h;
-        wbuf[4] = 1.0 - b;
-        wbuf[5] = b;
-        wbuf[6] = -g->inv_h;
-        wbuf[7] = g->inv_h;
-        return 0;
+        /* bilinear hat functions of the cell holding (x, y) */
+        int64_t ci, cj;
+        return hat_block(g, x, y, 1.0, node, wbuf, &ci, &cj);
     }
     case MPM_INTERP_UGIMP: {
         /* lower domain edge in padded cell units */
@@ -126,16 +103,14 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
     default: {
         /* Gauss points x_GP = x_p + F dx0 (seed Eqs. 17-19), dx0 on the
          * initial rectangle of half-sizes (lx, ly); each point adds the
-         * four hats of its cell, scaled by its weight (Eq. 16). */
-        const int64_t K = d->K;
+         * four hats of its cell, scaled by its weight (Eq. 16), as one
+         * 2 x 2 block. */
         int64_t ci, cj;
         for (int q = 0; q < d->ngp; q++) {
             const double dx0 = lx * d->gp_xi[q][0], dy0 = ly * d->gp_xi[q][1];
             const double xg = x + (F[0] * dx0 + F[1] * dy0);
             const double yg = y + (F[2] * dx0 + F[3] * dy0);
-            if (hat4(g, xg, yg, d->gp_w[q], node + 4 * q, wbuf + 4 * q, wbuf + K + 4 * q,
-                     wbuf + 2 * K + 4 * q, &ci, &cj))
-                return 1;
+            if (hat_block(g, xg, yg, d->gp_w[q], node + q, wbuf + 8 * q, &ci, &cj)) return 1;
             const int lo_x = (int)(hx - ci), hi_x = (int)(ci + 1 - hx);
             const int lo_y = (int)(hy - cj), hi_y = (int)(cj + 1 - hy);
             if (lo_x > reach[0]) reach[0] = lo_x;

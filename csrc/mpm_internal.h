@@ -159,7 +159,8 @@ mpm_status mpm_particles_field(mpm_particles *p, int field, void **ptr, int64_t 
 typedef struct {
     int interp, gauss_n;
     int64_t K;                          /* entries per particle */
-    int tp;                             /* tensor-product width W (2 MPM, 3 uGIMP), 0 = general entries */
+    int tp;                             /* tensor-product width W (2: MPM, Gauss; 3: uGIMP), 0 = general entries */
+    int nb;                             /* tensor-product blocks per particle (Gauss: one per point) */
     int64_t ni, nd;                     /* stored int32 and double values per particle */
     int reach_lo, reach_hi;             /* fixed reach in nodes, -1 if it depends on F */
     int ngp;                            /* Gauss points per particle */
@@ -287,10 +288,11 @@ struct mpm_sim {
     int64_t *ptiles_all;      /* all non-empty particle tiles */
     int64_t n_ptiles;
     int64_t K;                /* stencil entries per particle */
-    /* Stencils, particle-major.  Tensor-product schemes (interp.tp = W):
-     * sn[p] = lower-left node, sw[p * 4W ..] = Sx[W], dSx[W], Sy[W], dSy[W].
-     * General schemes: sn[p * K + k] = node of entry k, sw[p * 3K ..] =
-     * w[K], dN/dx[K], dN/dy[K]. */
+    /* Stencils, particle-major.  Tensor-product schemes (interp.tp = W,
+     * interp.nb = B blocks of W x W nodes): block b of particle p has its
+     * lower-left node at sn[p * B + b] and its factors at sw[(p * B + b) *
+     * 4W ..] = Sx[W], dSx[W], Sy[W], dSy[W].  General schemes: sn[p * K + k]
+     * = node of entry k, sw[p * 3K ..] = w[K], dN/dx[K], dN/dy[K]. */
     int32_t *sn;
     double *sw;
     int serial;               /* this step runs the coloured loops serially */

@@ -15,7 +15,7 @@ MPM_INLINE void force_k(const mpm_sim *s, int64_t p, double bx, double by, doubl
     const double sxy = V * P->stress[3 * n + p];
     const double mbx = P->mass[p] * bx, mby = P->mass[p] * by;
     if (W) {
-        mpm_tp_force(s, p, f, mbx, mby, sxx, syy, sxy, W);
+        mpm_tp_force(s, p, f, mbx, mby, sxx, syy, sxy, W, K);
         return;
     }
     MPM_FOR_ENTRIES(s, p, W, K, {
@@ -39,7 +39,7 @@ MPM_INLINE void mass_momentum_k(const mpm_sim *s, int64_t p, int with_mass, cons
     const double mvx = m * P->vel[p], mvy = m * P->vel[P->n + p];
     if (W) {
         const double v4[4] = {mm, mvx, mvy, 0.0};
-        mpm_tp_spread4(s, p, mp, v4, W);
+        mpm_tp_spread4(s, p, mp, v4, W, K);
     } else {
         MPM_FOR_ENTRIES(s, p, W, K, {
             double *q = mp + 4 * (size_t)nd;

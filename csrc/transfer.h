@@ -6,23 +6,23 @@
 #include "materials.h"
 
 /* Call fn(..., W, K) with the stencil shape as compile-time constants, so
- * that the entry loops unroll: W = 2 (MPM) or 3 (uGIMP) tensor products,
- * W = 0 general entries (Gauss: K = 4, 16, 36, 64). */
+ * that the entry loops unroll: W = 2 (MPM, Gauss) or 3 (uGIMP) for K / W^2
+ * tensor-product blocks (Gauss: K = 4, 16, 36, 64, a block per point),
+ * W = 0 for general entries. */
 #define MPM_SWITCH_STENCIL(s, fn, ...)                            \
-    switch ((s)->interp.tp ? (s)->interp.tp : (int)(s)->K + 100) { \
-    case 2: fn(__VA_ARGS__, 2, 4); break;                         \
-    case 3: fn(__VA_ARGS__, 3, 9); break;                         \
-    case 104: fn(__VA_ARGS__, 0, 4); break;                       \
-    case 116: fn(__VA_ARGS__, 0, 16); break;                      \
-    case 136: fn(__VA_ARGS__, 0, 36); break;                      \
-    case 164: fn(__VA_ARGS__, 0, 64); break;                      \
+    switch ((s)->interp.tp * 1000 + (int)(s)->K) {                \
+    case 2004: fn(__VA_ARGS__, 2, 4); break;                      \
+    case 3009: fn(__VA_ARGS__, 3, 9); break;                      \
+    case 2016: fn(__VA_ARGS__, 2, 16); break;                     \
+    case 2036: fn(__VA_ARGS__, 2, 36); break;                     \
+    case 2064: fn(__VA_ARGS__, 2, 64); break;                     \
     default: fn(__VA_ARGS__, 0, (int)(s)->K); break;              \
     }
 
 /* Visit the stencil entries of particle p, binding nd (padded node index),
  * w (N_ip), gx, gy (dN_ip/dx, dN_ip/dy) in the body.  The order is the
- * same for a tensor product (rows of nodes, x fastest) and for the general
- * entries it expands to. */
+ * same for tensor-product blocks (block by block, rows of nodes, x
+ * fastest) and for the general entries they expand to. */
 #define MPM_FOR_ENTRIES(s, p, W, K, ...)                                                  \
     do {                                                                                  \
         if ((W) == 0) {                                                                   \
@@ -35,18 +35,21 @@
                 __VA_ARGS__                                                               \
             }                                                                             \
         } else {                                                                          \
-            const int32_t eb_ = (s)->sn[p];                                               \
+            const int nb_ = (W) ? (K) / ((W) * (W)) : 0;                                  \
             const int32_t enx_ = (int32_t)(s)->g.nxn;                                     \
-            const double *restrict et_ = (s)->sw + (size_t)(p) * 4 * (W);                 \
-            for (int jb_ = 0; jb_ < (W); jb_++)                                           \
-                for (int ia_ = 0; ia_ < (W); ia_++) {                                     \
-                    const int32_t nd = eb_ + jb_ * enx_ + ia_;                            \
-                    const double w = et_[ia_] * et_[2 * (W) + jb_];                       \
-                    const double gx = et_[(W) + ia_] * et_[2 * (W) + jb_];                \
-                    const double gy = et_[ia_] * et_[3 * (W) + jb_];                      \
-                    (void)w; (void)gx; (void)gy;                                          \
-                    __VA_ARGS__                                                           \
-                }                                                                         \
+            for (int bl_ = 0; bl_ < nb_; bl_++) {                                         \
+                const int32_t eb_ = (s)->sn[(size_t)(p) * nb_ + bl_];                     \
+                const double *restrict et_ = (s)->sw + ((size_t)(p) * nb_ + bl_) * 4 * (W); \
+                for (int jb_ = 0; jb_ < (W); jb_++)                                       \
+                    for (int ia_ = 0; ia_ < (W); ia_++) {                                 \
+                        const int32_t nd = eb_ + jb_ * enx_ + ia_;                        \
+                        const double w = et_[ia_] * et_[2 * (W) + jb_];                   \
+                        const double gx = et_[(W) + ia_] * et_[2 * (W) + jb_];            \
+                        const double gy = et_[ia_] * et_[3 * (W) + jb_];                  \
+                        (void)w; (void)gx; (void)gy;                                      \
+                        __VA_ARGS__                                                       \
+                    }                                                                     \
+            }                                                                             \
         }                                                                                 \
     } while (0)
 
@@ -83,69 +86,81 @@ static inline double mpm_det2(const double *F, int64_t n, int64_t p)
     return F[p] * F[3 * n + p] - F[n + p] * F[2 * n + p];
 }
 
-/* Tensor-product stencils (W = 2: MPM, W = 3: uGIMP).  The block of W x W
- * nodes starts at node sn[p] (rows of nxn nodes); sw holds the 1D factors
- * Sx[W], dSx[W], Sy[W], dSy[W], with N_ip = Sx Sy, dN_ip/dx = dSx Sy and
- * dN_ip/dy = Sx dSy.  Every sum over the block is taken row by row: the
- * x factors combine the nodes of a row, the row's y factor scales the
- * result.  That halves the products of the entry-by-entry form, and each
- * node's values are combined as one short vector (node-major fields). */
-#define MPM_TP_BLOCK(s, p, W)                                                   \
-    const int32_t nxn_ = (int32_t)(s)->g.nxn;                                   \
-    const double *restrict t_ = (s)->sw + (size_t)(p) * 4 * (W);                \
-    const double *restrict Sx = t_, *restrict dSx = t_ + (W);                   \
-    const double *restrict Sy = t_ + 2 * (W), *restrict dSy = t_ + 3 * (W);     \
-    const size_t b_ = (size_t)(s)->sn[p];                                       \
+/* Tensor-product stencils (W = 2: MPM and each Gauss point, W = 3: uGIMP).
+ * Block bl of particle p has W x W nodes from node sn[p * nb + bl] (rows of
+ * nxn nodes) and the 1D factors Sx[W], dSx[W], Sy[W], dSy[W] in sw, with
+ * N_ip = Sx Sy, dN_ip/dx = dSx Sy and dN_ip/dy = Sx dSy.  Every sum over a
+ * block is taken row by row: the x factors combine the nodes of a row, the
+ * row's y factor scales the result.  That halves the products of the
+ * entry-by-entry form, and each node's values are combined as one short
+ * vector (node-major fields).  NB = K / W^2 blocks. */
+#define MPM_TP_BLOCK(s, p, W, NB, bl)                                                \
+    const int32_t nxn_ = (int32_t)(s)->g.nxn;                                        \
+    const double *restrict t_ = (s)->sw + ((size_t)(p) * (NB) + (bl)) * 4 * (W);     \
+    const double *restrict Sx = t_, *restrict dSx = t_ + (W);                        \
+    const double *restrict Sy = t_ + 2 * (W), *restrict dSy = t_ + 3 * (W);          \
+    const size_t b_ = (size_t)(s)->sn[(size_t)(p) * (NB) + (bl)];                    \
     (void)Sx; (void)dSx; (void)Sy; (void)dSy
 
 /* acc[c] = sum_i N_ip val_i[c], c < 4, for val with 4 values per node. */
 MPM_INLINE void mpm_tp_interp4(const mpm_sim *s, int64_t p, const double *restrict val,
-                               double acc[4], const int W)
+                               double acc[4], const int W, const int K)
 {
-    MPM_TP_BLOCK(s, p, W);
+    const int NB = K / (W * W);
     double a[4] = {0.0, 0.0, 0.0, 0.0};
-    for (int jb = 0; jb < W; jb++) {
-        const double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
-        double r[4] = {0.0, 0.0, 0.0, 0.0};
-        for (int ia = 0; ia < W; ia++)
-            _Pragma("omp simd") for (int c = 0; c < 4; c++) r[c] += Sx[ia] * row[4 * ia + c];
-        for (int c = 0; c < 4; c++) a[c] += Sy[jb] * r[c];
+    for (int bl = 0; bl < NB; bl++) {
+        MPM_TP_BLOCK(s, p, W, NB, bl);
+        for (int jb = 0; jb < W; jb++) {
+            const double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
+            double r[4] = {0.0, 0.0, 0.0, 0.0};
+            for (int ia = 0; ia < W; ia++)
+                _Pragma("omp simd") for (int c = 0; c < 4; c++) r[c] += Sx[ia] * row[4 * ia + c];
+            _Pragma("omp simd") for (int c = 0; c < 4; c++) a[c] += Sy[jb] * r[c];
+        }
     }
     for (int c = 0; c < 4; c++) acc[c] = a[c];
 }
 
 /* val_i[c] += N_ip v[c], c < 4, for val with 4 values per node. */
 MPM_INLINE void mpm_tp_spread4(const mpm_sim *s, int64_t p, double *restrict val,
-                               const double v[4], const int W)
+                               const double v[4], const int W, const int K)
 {
-    MPM_TP_BLOCK(s, p, W);
-    double a[3][4];
-    for (int ia = 0; ia < W; ia++)
-        for (int c = 0; c < 4; c++) a[ia][c] = Sx[ia] * v[c];
-    for (int jb = 0; jb < W; jb++) {
-        double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
+    const int NB = K / (W * W);
+    for (int bl = 0; bl < NB; bl++) {
+        MPM_TP_BLOCK(s, p, W, NB, bl);
+        double a[3][4];
         for (int ia = 0; ia < W; ia++)
-            _Pragma("omp simd") for (int c = 0; c < 4; c++) row[4 * ia + c] += Sy[jb] * a[ia][c];
+            _Pragma("omp simd") for (int c = 0; c < 4; c++) a[ia][c] = Sx[ia] * v[c];
+        for (int jb = 0; jb < W; jb++) {
+            double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
+            for (int ia = 0; ia < W; ia++)
+                _Pragma("omp simd") for (int c = 0; c < 4; c++) row[4 * ia + c] += Sy[jb] * a[ia][c];
+        }
     }
 }
 
 /* f_i += m_p b N_ip - V_p sigma_p . dN_ip with m b = (mbx, mby) and V sigma =
  * (sxx, syy, sxy); f has 2 values per node. */
 MPM_INLINE void mpm_tp_force(const mpm_sim *s, int64_t p, double *restrict f, double mbx,
-                             double mby, double sxx, double syy, double sxy, const int W)
+                             double mby, double sxx, double syy, double sxy, const int W,
+                             const int K)
 {
-    MPM_TP_BLOCK(s, p, W);
-    double A[3][2], B[3][2];
-    for (int ia = 0; ia < W; ia++) {
-        A[ia][0] = mbx * Sx[ia] - sxx * dSx[ia];
-        A[ia][1] = mby * Sx[ia] - sxy * dSx[ia];
-        B[ia][0] = sxy * Sx[ia];
-        B[ia][1] = syy * Sx[ia];
-    }
-    for (int jb = 0; jb < W; jb++) {
-        double *restrict row = f + 2 * (b_ + (size_t)(jb * nxn_));
-        for (int ia = 0; ia < W; ia++)
-            _Pragma("omp simd") for (int c = 0; c < 2; c++) row[2 * ia + c] += Sy[jb] * A[ia][c] - dSy[jb] * B[ia][c];
+    const int NB = K / (W * W);
+    for (int bl = 0; bl < NB; bl++) {
+        MPM_TP_BLOCK(s, p, W, NB, bl);
+        double A[3][2], B[3][2];
+        for (int ia = 0; ia < W; ia++) {
+            A[ia][0] = mbx * Sx[ia] - sxx * dSx[ia];
+            A[ia][1] = mby * Sx[ia] - sxy * dSx[ia];
+            B[ia][0] = sxy * Sx[ia];
+            B[ia][1] = syy * Sx[ia];
+        }
+        for (int jb = 0; jb < W; jb++) {
+            double *restrict row = f + 2 * (b_ + (size_t)(jb * nxn_));
+            for (int ia = 0; ia < W; ia++)
+                _Pragma("omp simd") for (int c = 0; c < 2; c++)
+                    row[2 * ia + c] += Sy[jb] * A[ia][c] - dSy[jb] * B[ia][c];
+        }
     }
 }
 
@@ -156,19 +171,22 @@ MPM_INLINE void mpm_gather_L(const mpm_sim *s, int64_t p, const double *restrict
 {
     double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0;
     if (W) {
-        MPM_TP_BLOCK(s, p, W);
+        const int NB = K / (W * W);
         double gx[2] = {0.0, 0.0}, gy[2] = {0.0, 0.0};
-        for (int jb = 0; jb < W; jb++) {
-            const double *restrict row = v + (size_t)vs * (b_ + (size_t)(jb * nxn_));
-            double rx[2] = {0.0, 0.0}, ry[2] = {0.0, 0.0};
-            for (int ia = 0; ia < W; ia++)
+        for (int bl = 0; bl < NB; bl++) {
+            MPM_TP_BLOCK(s, p, W, NB, bl);
+            for (int jb = 0; jb < W; jb++) {
+                const double *restrict row = v + (size_t)vs * (b_ + (size_t)(jb * nxn_));
+                double rx[2] = {0.0, 0.0}, ry[2] = {0.0, 0.0};
+                for (int ia = 0; ia < W; ia++)
+                    _Pragma("omp simd") for (int c = 0; c < 2; c++) {
+                        rx[c] += dSx[ia] * row[vs * ia + c];
+                        ry[c] += Sx[ia] * row[vs * ia + c];
+                    }
                 _Pragma("omp simd") for (int c = 0; c < 2; c++) {
-                    rx[c] += dSx[ia] * row[vs * ia + c];
-                    ry[c] += Sx[ia] * row[vs * ia + c];
+                    gx[c] += Sy[jb] * rx[c];
+                    gy[c] += dSy[jb] * ry[c];
                 }
-            _Pragma("omp simd") for (int c = 0; c < 2; c++) {
-                gx[c] += Sy[jb] * rx[c];
-                gy[c] += dSy[jb] * ry[c];
             }
         }
         l0 = gx[0];
