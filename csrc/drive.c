@@ -21,7 +21,8 @@ mpm_status mpm_sim_drive(mpm_ctx *ctx, mpm_sim *s, const double *L, int64_t n_st
             mpm_fault mine = {-1, MPM_OK};
 #pragma omp for schedule(static)
             for (int64_t p = 0; p < n; p++) {
-                const int st = mpm_constitutive(s, p, Lc);
+                double Jn;
+                const int st = mpm_constitutive(s, p, Lc, &Jn);
                 if (st != MPM_OK) mpm_fault_merge(&mine, (mpm_fault){p, st});
             }
 #pragma omp critical(mpm_fault_drive)

@@ -56,14 +56,15 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, int restencil, 
     P->vel[n + p] = vy;
     P->pos[p] = x;
     P->pos[n + p] = y;
-    if (!(isfinite(vx) && isfinite(vy) && isfinite(x) && isfinite(y))) {
+    if (!mpm_finite4(vx, vy, x, y)) {
         mpm_fault_merge(&r->fault, (mpm_fault){p, MPM_ENONFINITE});
         return;
     }
     if (with_stress) {
         double L[4];
         mpm_gather_L(s, p, aw + 2, 4, L, W, K); /* (wx, wy) of aw */
-        const int st = mpm_constitutive(s, p, L);
+        double Jn;
+        const int st = mpm_constitutive(s, p, L, &Jn);
         if (st != MPM_OK) mpm_fault_merge(&r->fault, (mpm_fault){p, st});
     }
     if (restencil && mpm_bin_stencil(s, p, &r->moved, r->reach)) r->lost = 1;
@@ -99,7 +100,8 @@ MPM_INLINE void stress_k(mpm_sim *s, int64_t p, mpm_fault *fault, const int W, c
 {
     double L[4];
     mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, L, W, K);
-    const int st = mpm_constitutive(s, p, L);
+    double Jn;
+    const int st = mpm_constitutive(s, p, L, &Jn);
     if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
 }
 

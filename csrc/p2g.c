@@ -5,12 +5,13 @@
 /* f_i += -V_p sigma_p . dN_ip + m_p b N_ip, V_p = det(F) V0 (seed Eq. 14);
  * f holds (fx, fy) pairs per node (NULL: the force of p's field). */
 MPM_INLINE void force_k(const mpm_sim *s, int64_t p, double bx, double by, double *restrict f,
-                        const int W, const int K)
+                        double J, const int W, const int K)
 {
     if (!f) f = mpm_field_of(s, p)->f;
     const mpm_particles *P = &s->p;
     const int64_t n = P->n;
-    const double V = mpm_det2(P->F, n, p) * P->vol0[p];
+    /* J: det F when the caller has it, else 0 */
+    const double V = (J > 0.0 ? J : mpm_det2(P->F, n, p)) * P->vol0[p];
     const double sxx = V * P->stress[p], syy = V * P->stress[n + p];
     const double sxy = V * P->stress[3 * n + p];
     const double mbx = P->mass[p] * bx, mby = P->mass[p] * by;
@@ -71,7 +72,7 @@ MPM_INLINE void mass_momentum_force_k(const mpm_sim *s, int64_t p, int with_forc
                                       double by, const int W, const int K)
 {
     mass_momentum_k(s, p, 1, W, K);
-    if (with_force) force_k(s, p, bx, by, NULL, W, K);
+    if (with_force) force_k(s, p, bx, by, NULL, 0.0, W, K);
 }
 
 void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
@@ -98,7 +99,7 @@ void mpm_p2g_internal_force(mpm_sim *s)
     double *fi = s->g.fi;
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
-        MPM_FOR_COLOURED(s, { MPM_SWITCH_STENCIL(s, force_k, s, p, 0.0, 0.0, fi); })
+        MPM_FOR_COLOURED(s, { MPM_SWITCH_STENCIL(s, force_k, s, p, 0.0, 0.0, fi, 0.0); })
     }
 }
 
@@ -110,8 +111,9 @@ MPM_INLINE void usf_k(mpm_sim *s, int64_t p, double bx, double by, int *st, cons
     const mpm_nodal *nf = mpm_field_of(s, p);
     double L[4];
     mpm_gather_L(s, p, nf->v, 2, L, W, K);
-    *st = mpm_constitutive(s, p, L);
-    force_k(s, p, bx, by, nf->f, W, K);
+    double J = 0.0;
+    *st = mpm_constitutive(s, p, L, &J);
+    force_k(s, p, bx, by, nf->f, J, W, K);
 }
 
 mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s)

@@ -81,6 +81,13 @@ static inline void mpm_fault_merge(mpm_fault *into, mpm_fault f)
     if (f.p >= 0 && (into->p < 0 || f.p < into->p)) *into = f;
 }
 
+/* All four finite: x - x is +0 for finite x and NaN for inf or NaN (one
+ * vector of subtractions instead of four classifications). */
+static inline int mpm_finite4(double a, double b, double c, double d)
+{
+    return (a - a) + (b - b) + (c - c) + (d - d) == 0.0;
+}
+
 static inline double mpm_det2(const double *F, int64_t n, int64_t p)
 {
     return F[p] * F[3 * n + p] - F[n + p] * F[2 * n + p];
@@ -210,8 +217,9 @@ MPM_INLINE void mpm_gather_L(const mpm_sim *s, int64_t p, const double *restrict
 
 /* F and stress update of particle p from its velocity gradient L (row-major):
  * F <- (I + dt L) F (seed Eqs. 20-23), trial stress and return by the
- * material (Eqs. 24-26), objective push-forward (Eq. 27). */
-MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4])
+ * material (Eqs. 24-26), objective push-forward (Eq. 27).  *Jnew = det F
+ * of the updated F (valid when F was updated: J > 0). */
+MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4], double *Jnew)
 {
     mpm_particles *P = &s->p;
     const int64_t n = P->n;
@@ -224,6 +232,7 @@ MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4])
     const double g21 = d21 * f11 + d22 * f21, g22 = d21 * f12 + d22 * f22;
     const double J = g11 * g22 - g12 * g21;
     if (!(J > 0.0)) return isfinite(J) ? MPM_EJACOBIAN : MPM_ENONFINITE;
+    *Jnew = J;
     F[p] = g11;
     F[n + p] = g12;
     F[2 * n + p] = g21;
@@ -270,7 +279,7 @@ MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4])
     const double sxx = (a11 * d11 + a12 * d12) * inv;
     const double syy = (a21 * d21 + a22 * d22) * inv;
     const double sxy = (a11 * d21 + a12 * d22) * inv;
-    if (!(isfinite(sxx) && isfinite(syy) && isfinite(sxy) && isfinite(S[2])))
+    if (!mpm_finite4(sxx, syy, sxy, S[2]))
         return MPM_ENONFINITE;
     sig[p] = sxx;
     sig[n + p] = syy;
@@ -292,7 +301,7 @@ MPM_INLINE int mpm_bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
     const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
     if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
     const int64_t hx = (int64_t)cx + MPM_PAD, hy = (int64_t)cy + MPM_PAD;
-    const int64_t t = (hy / MPM_TILE) * g->ntx + hx / MPM_TILE;
+    const int64_t t = (int64_t)((uint64_t)hy / MPM_TILE) * g->ntx + (int64_t)((uint64_t)hx / MPM_TILE);
     if (t != s->ptile[p]) {
         s->ptile[p] = t;
         *moved = 1;
