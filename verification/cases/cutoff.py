@@ -17,13 +17,28 @@ Two checks:
    the plastic volumetric strain must not grow at all (psi = 0, the stress
    stays compressive on the yield plane).
 
-2. Shear box (``run``): a sand layer on a fixed base, sheared by a top plate
-   (a velocity region moving in x).  The sand dilates in the band under the
-   plate; points there reach e_max and join a new body; with contact, that
-   loose body slides with the plate over the dense sand beneath, which stays
-   at rest.  Measured: bodies present, points cut, the mean velocity of the
-   loose and the dense sand between the plate's ends, and that every cut
-   point (state 2) is in the new body and no dense point is.
+2. Shear box (``run``): a sand layer on a fixed base between smooth
+   (slip) side walls, sheared by a top plate (a velocity region moving in
+   x).  The sand dilates in the band under the plate; points there reach
+   e_max and join a new body; with contact, that loose body slides with the
+   plate over the dense sand beneath, which stays at rest.  Measured: bodies
+   present, points cut, the mean velocity of the loose and the dense sand
+   between the plate's ends, and that every cut point (state 2) is in the
+   new body and no dense point is.
+
+   The side walls are part of the check, not a convenience: the at-rest
+   state (sigma_h = K0 sigma_v, no shear stress) is an equilibrium only
+   against walls that carry sigma_h.  Earlier the layer stood free in a
+   box twice as wide, so its ends were vertical faces of cohesionless sand
+   (c = 0) loaded by K0 sigma_v: they collapsed from the first steps (the
+   corners at 0.25 m/s after 0.04 s), slumped some 0.6 m outwards and
+   spread into a spray of cut points with J up to 9 (e ~ 12).  Such a lone
+   point falling back onto the pile got a compressive stress of ~140 kPa
+   (E = 20 MPa on the volume J V0) and rebounded at 7 m/s, above its free-
+   fall speed, until one left the grid, after 1.2 to 1.9 s depending on
+   the round-off (the Courant number: 0.3 passed, 0.2999999 and 0.29
+   failed).  That slump is not the mechanism this case checks (it was
+   outside the measured region), and the box has walls.
 
 The sand is the paper's (E = 20 MPa, nu = 0.40, rho = 1900, c = 0,
 phi = 35 deg) with psi = 20 deg and e_max = 0.6 (e0 = 0.5) instead of the
@@ -88,8 +103,10 @@ def run(p=None):
     mat = sand(p)
     dt = p.courant * p.h / mat.wave_speed()
     x0 = p.length / 2
-    grid = pympm.Grid(h=p.h, nx=int(round(2 * p.length / p.h)),
-                      ny=int(round(2.5 * p.height / p.h)), bc={"ymin": "fixed"})
+    # the box: smooth side walls at the layer's ends (see the module docstring)
+    grid = pympm.Grid(origin=(x0, 0.0), h=p.h, nx=int(round(p.length / p.h)),
+                      ny=int(round(2.5 * p.height / p.h)),
+                      bc={"xmin": "slip", "xmax": "slip", "ymin": "fixed"})
     scene = pympm.Scene(grid, interp="ugimp", dt=dt, gravity=(0.0, -G), contact=pympm.Contact())
     ps = rectangle(x0, 0.0, x0 + p.length, p.height, p.h, p.ppc)
     # at rest: sigma_v = -rho g depth, sigma_h = (1 - sin phi) sigma_v (Jaky)
