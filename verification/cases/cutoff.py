@@ -89,6 +89,7 @@ class Result:
     n_cut: np.ndarray             # points past the cut-off per sample
     v_loose: np.ndarray           # mean x velocity of the loose body under the plate [m/s]
     v_dense: np.ndarray           # of the dense sand in the upper half under the plate
+    v_max: np.ndarray             # largest speed of any point [m/s]
     consistent: bool              # every cut point is in a new body, no dense point is
     final: dict                   # pos, body, void ratio at the end
     seconds: float
@@ -117,7 +118,7 @@ def run(p=None):
     a, b = x0 + p.plate_inset, x0 + p.length - p.plate_inset
     sim.add_velocity_region((a, b, p.height - 0.26 * p.h, p.height + 0.26 * p.h), vx=p.plate_v)
     t0 = time.perf_counter()
-    out = {"t": [], "bodies": [], "n_cut": [], "v_loose": [], "v_dense": []}
+    out = {"t": [], "bodies": [], "n_cut": [], "v_loose": [], "v_dense": [], "v_max": []}
     n_each = int(round(p.t_end / p.samples / dt))
     for _ in range(p.samples):
         sim.run(n_each)
@@ -130,12 +131,13 @@ def run(p=None):
         out["n_cut"].append(int((sim.state[2] > 0).sum()))
         out["v_loose"].append(sim.vel[0][loose].mean() if loose.any() else np.nan)
         out["v_dense"].append(sim.vel[0][dense].mean())
+        out["v_max"].append(np.hypot(sim.vel[0], sim.vel[1]).max())
     cut = sim.state[2] > 0
     consistent = bool(np.all(sim.body[0][cut] != 0) and np.all(sim.body[0][~cut] == 0))
     final = {"pos": np.array(sim.pos), "body": np.array(sim.body[0]),
              "e": sim.void_ratio()[0], "eq_p": np.array(sim.state[0])}
     return Result(p, np.array(out["t"]), out["bodies"], np.array(out["n_cut"]),
-                  np.array(out["v_loose"]), np.array(out["v_dense"]), consistent, final,
+                  np.array(out["v_loose"]), np.array(out["v_dense"]), np.array(out["v_max"]), consistent, final,
                   time.perf_counter() - t0)
 
 

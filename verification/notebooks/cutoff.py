@@ -46,7 +46,8 @@ plt.show()
 # %% [markdown]
 # ## 2. Shear box: a sand layer sheared by a top plate
 #
-# A 2 × 0.4 m layer on a fixed base, at rest under gravity ($\sigma_h = (1 - \sin\phi)
+# A 2 × 0.4 m layer on a fixed base between smooth side walls (without them the
+# cohesionless ends would slump), at rest under gravity ($\sigma_h = (1 - \sin\phi)
 # \sigma_v$), sheared by a plate (the top node row between 0.2 m from either end moving
 # at 0.05 m/s). Contact is on; the new body's friction against the dense sand is
 # $\tan\phi$.
