@@ -18,6 +18,8 @@
  * tiles of one colour (2 x 2 colouring) never write the same node while the
  * stencil reach (lower + upper, in nodes) is at most MPM_TILE. */
 #define MPM_TILE 8
+/* Fixed particle ranges of the parallel tile sort (step.c). */
+#define MPM_SORT_CHUNKS 8
 #define MPM_ERRLEN 640
 #define MPM_MAX_GAUSS 4
 #define MPM_MAX_PARAMS 16

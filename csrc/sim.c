@@ -112,7 +112,7 @@ mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
         s->ptile = malloc(N * sizeof(int64_t));
         s->perm = malloc(N * sizeof(int64_t));
         s->tile_start = malloc((T + 1) * sizeof(int64_t));
-        s->tile_count = malloc(T * sizeof(int64_t));
+        s->tile_count = malloc(MPM_SORT_CHUNKS * T * sizeof(int64_t));
         s->ctiles[0] = malloc(T * sizeof(int64_t));
         s->ptiles_all = malloc(T * sizeof(int64_t));
         if (!s->ptile || !s->perm || !s->tile_start || !s->tile_count || !s->ctiles[0] ||

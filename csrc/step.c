@@ -39,44 +39,64 @@ static mpm_status fault_status(mpm_ctx *ctx, const mpm_sim *s, mpm_fault f, cons
 }
 
 /* Stable counting sort of the particles by tile into perm, with the
- * non-empty tiles listed per colour (cost: particles + tiles). */
+ * non-empty tiles listed per colour (cost: particles + tiles).  The
+ * particles are counted and placed in MPM_SORT_CHUNKS fixed index ranges,
+ * in parallel; the order (tile, then particle index) is the serial one for
+ * any thread count. */
 static void sort_by_tile(mpm_sim *s)
 {
     mpm_grid *g = &s->g;
-    const int64_t n = s->p.n;
-    memset(s->tile_count, 0, (size_t)g->ntiles * sizeof(int64_t));
-    if (s->ct.enabled) {
-        /* which bodies have particles in each tile (contact.c) */
-        uint32_t *tb = s->ct.tile_bodies, all = 0;
-        const int32_t *body = s->p.body;
-        memset(tb, 0, (size_t)g->ntiles * sizeof(uint32_t));
-        for (int64_t p = 0; p < n; p++) {
-            const uint32_t bit = 1u << body[p];
-            tb[s->ptile[p]] |= bit;
-            all |= bit;
-            s->tile_count[s->ptile[p]]++;
-        }
-        s->ct.present = all;
-    } else {
-        for (int64_t p = 0; p < n; p++) s->tile_count[s->ptile[p]]++;
+    const int64_t n = s->p.n, T = g->ntiles;
+    const int64_t *restrict ptile = s->ptile;
+    int64_t *restrict cnt = s->tile_count; /* MPM_SORT_CHUNKS x T */
+#pragma omp parallel for schedule(static) num_threads(s->nthreads)
+    for (int c = 0; c < MPM_SORT_CHUNKS; c++) {
+        int64_t *restrict k = cnt + (size_t)c * (size_t)T;
+        memset(k, 0, (size_t)T * sizeof(int64_t));
+        const int64_t p1 = n * (c + 1) / MPM_SORT_CHUNKS;
+        for (int64_t p = n * c / MPM_SORT_CHUNKS; p < p1; p++) k[ptile[p]]++;
     }
     int64_t acc = 0;
     s->n_ptiles = 0;
     for (int c = 0; c < 4; c++) s->n_ctiles[c] = 0;
-    for (int64_t t = 0; t < g->ntiles; t++) {
+    for (int64_t t = 0; t < T; t++) {
         s->tile_start[t] = acc;
-        const int64_t c = s->tile_count[t];
-        if (c > 0) {
+        for (int c = 0; c < MPM_SORT_CHUNKS; c++) {
+            const int64_t v = cnt[(size_t)c * (size_t)T + (size_t)t];
+            cnt[(size_t)c * (size_t)T + (size_t)t] = acc; /* becomes the write cursor */
+            acc += v;
+        }
+        if (acc > s->tile_start[t]) {
             const int64_t tx = t % g->ntx, ty = t / g->ntx;
             const int col = (int)((tx & 1) | ((ty & 1) << 1));
             s->ctiles[col][s->n_ctiles[col]++] = t;
             s->ptiles_all[s->n_ptiles++] = t;
         }
-        s->tile_count[t] = acc; /* becomes the write cursor */
-        acc += c;
     }
-    s->tile_start[g->ntiles] = acc;
-    for (int64_t p = 0; p < n; p++) s->perm[s->tile_count[s->ptile[p]]++] = p;
+    s->tile_start[T] = acc;
+#pragma omp parallel for schedule(static) num_threads(s->nthreads)
+    for (int c = 0; c < MPM_SORT_CHUNKS; c++) {
+        int64_t *restrict k = cnt + (size_t)c * (size_t)T;
+        const int64_t p1 = n * (c + 1) / MPM_SORT_CHUNKS;
+        for (int64_t p = n * c / MPM_SORT_CHUNKS; p < p1; p++) s->perm[k[ptile[p]]++] = p;
+    }
+    if (s->ct.enabled) {
+        /* which bodies have particles in each tile (contact.c) */
+        uint32_t *tb = s->ct.tile_bodies, all = 0;
+        const int32_t *body = s->p.body;
+        const int64_t np = s->n_ptiles;
+        memset(tb, 0, (size_t)T * sizeof(uint32_t));
+#pragma omp parallel for schedule(static) num_threads(s->nthreads) reduction(| : all)
+        for (int64_t k = 0; k < np; k++) {
+            const int64_t t = s->ptiles_all[k];
+            uint32_t b = 0;
+            for (int64_t q = s->tile_start[t]; q < s->tile_start[t + 1]; q++)
+                b |= 1u << body[s->perm[q]];
+            tb[t] = b;
+            all |= b;
+        }
+        s->ct.present = all;
+    }
     s->sorted = 1;
     s->tiles_changed = 0;
 }
