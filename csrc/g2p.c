@@ -76,14 +76,11 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, int restencil, 
 
 mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress, int restencil)
 {
-    const int64_t n = s->p.n;
     pass_result all = {{-1, MPM_OK}, 0, 0, {0, 0, 0, 0}, 0.0};
 #pragma omp parallel num_threads(s->nthreads)
     {
         pass_result mine = {{-1, MPM_OK}, 0, 0, {0, 0, 0, 0}, 0.0};
-#pragma omp for schedule(static)
-        for (int64_t p = 0; p < n; p++)
-            MPM_SWITCH_STENCIL(s, update_k, s, p, with_stress, restencil, &mine);
+        MPM_SWITCH_STENCIL(s, MPM_PARTICLE_LOOP, s, update_k, with_stress, restencil, &mine);
 #pragma omp critical(mpm_g2p)
         pass_merge(&all, &mine);
     }
@@ -107,13 +104,11 @@ MPM_INLINE void stress_k(mpm_sim *s, int64_t p, mpm_fault *fault, const int W, c
 
 mpm_fault mpm_g2p_stress(mpm_sim *s)
 {
-    const int64_t n = s->p.n;
     mpm_fault fault = {-1, MPM_OK};
 #pragma omp parallel num_threads(s->nthreads)
     {
         mpm_fault mine = {-1, MPM_OK};
-#pragma omp for schedule(static)
-        for (int64_t p = 0; p < n; p++) MPM_SWITCH_STENCIL(s, stress_k, s, p, &mine);
+        MPM_SWITCH_STENCIL(s, MPM_PARTICLE_LOOP, s, stress_k, &mine);
 #pragma omp critical(mpm_fault_g2p)
         mpm_fault_merge(&fault, mine);
     }

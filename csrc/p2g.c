@@ -80,9 +80,7 @@ void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
     const double bx = s->solver.gravity[0], by = s->solver.gravity[1];
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
-        MPM_FOR_COLOURED(s, {
-            MPM_SWITCH_STENCIL(s, mass_momentum_force_k, s, p, with_force, bx, by);
-        })
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, mass_momentum_force_k, with_force, bx, by);
     }
 }
 
@@ -90,7 +88,7 @@ void mpm_p2g_momentum(mpm_sim *s)
 {
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
-        MPM_FOR_COLOURED(s, { MPM_SWITCH_STENCIL(s, mass_momentum_k, s, p, 0); })
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, mass_momentum_k, 0);
     }
 }
 
@@ -99,20 +97,21 @@ void mpm_p2g_internal_force(mpm_sim *s)
     double *fi = s->g.fi;
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
-        MPM_FOR_COLOURED(s, { MPM_SWITCH_STENCIL(s, force_k, s, p, 0.0, 0.0, fi, 0.0); })
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, force_k, 0.0, 0.0, fi, 0.0);
     }
 }
 
 /* USF: velocity gradient from the nodal velocities, constitutive update,
  * then the forces of the new stress, in one pass over the particle. */
-MPM_INLINE void usf_k(mpm_sim *s, int64_t p, double bx, double by, int *st, const int W,
-                      const int K)
+MPM_INLINE void usf_k(mpm_sim *s, int64_t p, double bx, double by, mpm_fault *fault,
+                      const int W, const int K)
 {
     const mpm_nodal *nf = mpm_field_of(s, p);
     double L[4];
     mpm_gather_L(s, p, nf->v, 2, L, W, K);
     double J = 0.0;
-    *st = mpm_constitutive(s, p, L, &J);
+    const int st = mpm_constitutive(s, p, L, &J);
+    if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
     force_k(s, p, bx, by, nf->f, J, W, K);
 }
 
@@ -123,11 +122,7 @@ mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s)
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
         mpm_fault mine = {-1, MPM_OK};
-        MPM_FOR_COLOURED(s, {
-            int st = MPM_OK;
-            MPM_SWITCH_STENCIL(s, usf_k, s, p, bx, by, &st);
-            if (st != MPM_OK) mpm_fault_merge(&mine, (mpm_fault){p, st});
-        })
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, usf_k, bx, by, &mine);
 #pragma omp critical(mpm_fault_usf)
         mpm_fault_merge(&fault, mine);
     }

@@ -72,6 +72,20 @@
         }                                                                           \
     }
 
+/* The particle loops of a pass with the kernel fn(s, p, args..., W, K)
+ * inside, one loop per stencil shape (MPM_SWITCH_STENCIL(s,
+ * MPM_COLOURED_LOOP, s, fn, args...)): the shape is chosen once per pass,
+ * not per particle.  MPM_COLOURED_LOOP scatters in the coloured tile order,
+ * MPM_PARTICLE_LOOP visits the particles in index order (no scatter).  Both
+ * must run inside a parallel region. */
+#define MPM_COLOURED_LOOP(s, fn, ...) MPM_FOR_COLOURED(s, { fn(s, p, __VA_ARGS__); })
+#define MPM_PARTICLE_LOOP(s, fn, ...)                                   \
+    do {                                                                \
+        const int64_t np_ = (s)->p.n;                                   \
+        _Pragma("omp for schedule(static)")                             \
+        for (int64_t p = 0; p < np_; p++) fn(s, p, __VA_ARGS__);       \
+    } while (0)
+
 /* Threads of the coloured loops: one when a stencil reaches too far. */
 #define MPM_COLOUR_THREADS(s) ((s)->serial ? 1 : (s)->nthreads)
 
