@@ -39,8 +39,7 @@ MPM_INLINE void mass_momentum_k(const mpm_sim *s, int64_t p, int with_mass, cons
     const double m = P->mass[p], mm = with_mass ? m : 0.0;
     const double mvx = m * P->vel[p], mvy = m * P->vel[P->n + p];
     if (W) {
-        const double v4[4] = {mm, mvx, mvy, 0.0};
-        mpm_tp_spread4(s, p, mp, v4, W, K);
+        mpm_tp_mass_momentum(s, p, mp, mm, mvx, mvy, W, K);
     } else {
         MPM_FOR_ENTRIES(s, p, W, K, {
             double *q = mp + 4 * (size_t)nd;
@@ -102,17 +101,30 @@ void mpm_p2g_internal_force(mpm_sim *s)
 }
 
 /* USF: velocity gradient from the nodal velocities, constitutive update,
- * then the forces of the new stress, in one pass over the particle. */
-MPM_INLINE void usf_k(mpm_sim *s, int64_t p, double bx, double by, mpm_fault *fault,
-                      const int W, const int K)
+ * then the forces of the new stress, for a batch of particles of one tile
+ * (perm[q0 .. q1)), one step at a time: each loop is a run of independent
+ * particles that the processor overlaps, where one particle's gather,
+ * update and scatter in a row form one long chain of dependent steps. */
+MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
+                      mpm_fault *fault, const int W, const int K)
 {
-    const mpm_nodal *nf = mpm_field_of(s, p);
-    double L[4];
-    mpm_gather_L(s, p, nf->v, 2, L, W, K);
-    double J = 0.0;
-    const int st = mpm_constitutive(s, p, L, &J);
-    if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
-    force_k(s, p, bx, by, nf->f, J, W, K);
+    double L[MPM_BATCH][4], J[MPM_BATCH];
+    const int64_t *restrict perm = s->perm;
+    const int nq = (int)(q1 - q0);
+    for (int i = 0; i < nq; i++) {
+        const int64_t p = perm[q0 + i];
+        mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, L[i], W, K);
+    }
+    for (int i = 0; i < nq; i++) {
+        const int64_t p = perm[q0 + i];
+        J[i] = 0.0;
+        const int st = mpm_constitutive(s, p, L[i], &J[i]);
+        if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
+    }
+    for (int i = 0; i < nq; i++) {
+        const int64_t p = perm[q0 + i];
+        force_k(s, p, bx, by, mpm_field_of(s, p)->f, J[i], W, K);
+    }
 }
 
 mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s)
@@ -122,7 +134,7 @@ mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s)
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
         mpm_fault mine = {-1, MPM_OK};
-        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, usf_k, bx, by, &mine);
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_BATCH, s, usf_k, bx, by, &mine);
 #pragma omp critical(mpm_fault_usf)
         mpm_fault_merge(&fault, mine);
     }

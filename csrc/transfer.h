@@ -79,6 +79,20 @@
  * MPM_PARTICLE_LOOP visits the particles in index order (no scatter).  Both
  * must run inside a parallel region. */
 #define MPM_COLOURED_LOOP(s, fn, ...) MPM_FOR_COLOURED(s, { fn(s, p, __VA_ARGS__); })
+/* As MPM_COLOURED_LOOP, for a kernel fn(s, q0, q1, args..., W, K) that takes
+ * the particles perm[q0 .. q1) of one tile, at most MPM_BATCH at a time. */
+#define MPM_BATCH 64
+#define MPM_COLOURED_BATCH(s, fn, ...)                                               \
+    for (int c_ = 0; c_ < 4; c_++) {                                                \
+        const int64_t nt_ = (s)->n_ctiles[c_];                                      \
+        const int64_t *tl_ = (s)->ctiles[c_];                                       \
+        _Pragma("omp for schedule(dynamic, 1)")                                     \
+        for (int64_t k_ = 0; k_ < nt_; k_++) {                                      \
+            const int64_t t_ = tl_[k_], e_ = (s)->tile_start[t_ + 1];               \
+            for (int64_t q_ = (s)->tile_start[t_]; q_ < e_; q_ += MPM_BATCH)         \
+                fn(s, q_, q_ + MPM_BATCH < e_ ? q_ + MPM_BATCH : e_, __VA_ARGS__);   \
+        }                                                                           \
+    }
 #define MPM_PARTICLE_LOOP(s, fn, ...)                                   \
     do {                                                                \
         const int64_t np_ = (s)->p.n;                                   \
@@ -142,20 +156,30 @@ MPM_INLINE void mpm_tp_interp4(const mpm_sim *s, int64_t p, const double *restri
     for (int c = 0; c < 4; c++) acc[c] = a[c];
 }
 
-/* val_i[c] += N_ip v[c], c < 4, for val with 4 values per node. */
-MPM_INLINE void mpm_tp_spread4(const mpm_sim *s, int64_t p, double *restrict val,
-                               const double v[4], const int W, const int K)
+/* m_i += N_ip m, pi_i += N_ip (px, py) into mp (4 values per node: mass,
+ * momentum x, y, unused).  Scalar on purpose, as is mpm_tp_force: values
+ * computed one by one and combined as a vector pass through the stack,
+ * and a vector load of separately stored values cannot be forwarded from
+ * the store buffer (measured: the mass pass took 45 % longer). */
+MPM_INLINE void mpm_tp_mass_momentum(const mpm_sim *s, int64_t p, double *restrict mp,
+                                     double m, double px, double py, const int W, const int K)
 {
     const int NB = K / (W * W);
     for (int bl = 0; bl < NB; bl++) {
         MPM_TP_BLOCK(s, p, W, NB, bl);
-        double a[3][4];
-        for (int ia = 0; ia < W; ia++)
-            _Pragma("omp simd") for (int c = 0; c < 4; c++) a[ia][c] = Sx[ia] * v[c];
+        double am[3], ax[3], ay[3];
+        for (int ia = 0; ia < W; ia++) {
+            am[ia] = Sx[ia] * m;
+            ax[ia] = Sx[ia] * px;
+            ay[ia] = Sx[ia] * py;
+        }
         for (int jb = 0; jb < W; jb++) {
-            double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
-            for (int ia = 0; ia < W; ia++)
-                _Pragma("omp simd") for (int c = 0; c < 4; c++) row[4 * ia + c] += Sy[jb] * a[ia][c];
+            double *restrict row = mp + 4 * (b_ + (size_t)(jb * nxn_));
+            for (int ia = 0; ia < W; ia++) {
+                row[4 * ia] += Sy[jb] * am[ia];
+                row[4 * ia + 1] += Sy[jb] * ax[ia];
+                row[4 * ia + 2] += Sy[jb] * ay[ia];
+            }
         }
     }
 }
@@ -169,18 +193,19 @@ MPM_INLINE void mpm_tp_force(const mpm_sim *s, int64_t p, double *restrict f, do
     const int NB = K / (W * W);
     for (int bl = 0; bl < NB; bl++) {
         MPM_TP_BLOCK(s, p, W, NB, bl);
-        double A[3][2], B[3][2];
+        double ax[3], ay[3], bx[3], by[3];
         for (int ia = 0; ia < W; ia++) {
-            A[ia][0] = mbx * Sx[ia] - sxx * dSx[ia];
-            A[ia][1] = mby * Sx[ia] - sxy * dSx[ia];
-            B[ia][0] = sxy * Sx[ia];
-            B[ia][1] = syy * Sx[ia];
+            ax[ia] = mbx * Sx[ia] - sxx * dSx[ia];
+            ay[ia] = mby * Sx[ia] - sxy * dSx[ia];
+            bx[ia] = sxy * Sx[ia];
+            by[ia] = syy * Sx[ia];
         }
         for (int jb = 0; jb < W; jb++) {
             double *restrict row = f + 2 * (b_ + (size_t)(jb * nxn_));
-            for (int ia = 0; ia < W; ia++)
-                _Pragma("omp simd") for (int c = 0; c < 2; c++)
-                    row[2 * ia + c] += Sy[jb] * A[ia][c] - dSy[jb] * B[ia][c];
+            for (int ia = 0; ia < W; ia++) {
+                row[2 * ia] += Sy[jb] * ax[ia] - dSy[jb] * bx[ia];
+                row[2 * ia + 1] += Sy[jb] * ay[ia] - dSy[jb] * by[ia];
+            }
         }
     }
 }
