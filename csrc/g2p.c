@@ -32,23 +32,9 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, int restencil, 
     mpm_particles *P = &s->p;
     const int64_t n = P->n;
     const double dt = s->dt, pic = s->solver.pic, flip = 1.0 - pic;
-    double ax = 0.0, ay = 0.0, wx = 0.0, wy = 0.0;
-    if (W) {
-        double a[4];
-        mpm_tp_interp4(s, p, aw, a, W, K);
-        ax = a[0];
-        ay = a[1];
-        wx = a[2];
-        wy = a[3];
-    } else {
-        MPM_FOR_ENTRIES(s, p, W, K, {
-            const double *q = aw + 4 * (size_t)nd;
-            ax += w * q[0];
-            ay += w * q[1];
-            wx += w * q[2];
-            wy += w * q[3];
-        });
-    }
+    double a[4];
+    mpm_interp4(s, p, aw, a, W, K);
+    const double ax = a[0], ay = a[1], wx = a[2], wy = a[3];
     const double vx = flip * (P->vel[p] + dt * ax) + pic * wx;
     const double vy = flip * (P->vel[n + p] + dt * ay) + pic * wy;
     const double x = P->pos[p] + dt * wx, y = P->pos[n + p] + dt * wy;

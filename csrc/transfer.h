@@ -138,20 +138,27 @@ static inline double mpm_det2(const double *F, int64_t n, int64_t p)
     (void)Sx; (void)dSx; (void)Sy; (void)dSy
 
 /* acc[c] = sum_i N_ip val_i[c], c < 4, for val with 4 values per node. */
-MPM_INLINE void mpm_tp_interp4(const mpm_sim *s, int64_t p, const double *restrict val,
-                               double acc[4], const int W, const int K)
+MPM_INLINE void mpm_interp4(const mpm_sim *s, int64_t p, const double *restrict val,
+                            double acc[4], const int W, const int K)
 {
-    const int NB = K / (W * W);
     double a[4] = {0.0, 0.0, 0.0, 0.0};
-    for (int bl = 0; bl < NB; bl++) {
-        MPM_TP_BLOCK(s, p, W, NB, bl);
-        for (int jb = 0; jb < W; jb++) {
-            const double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
-            double r[4] = {0.0, 0.0, 0.0, 0.0};
-            for (int ia = 0; ia < W; ia++)
-                _Pragma("omp simd") for (int c = 0; c < 4; c++) r[c] += Sx[ia] * row[4 * ia + c];
-            _Pragma("omp simd") for (int c = 0; c < 4; c++) a[c] += Sy[jb] * r[c];
+    if (W) {
+        const int NB = K / (W * W);
+        for (int bl = 0; bl < NB; bl++) {
+            MPM_TP_BLOCK(s, p, W, NB, bl);
+            for (int jb = 0; jb < W; jb++) {
+                const double *restrict row = val + 4 * (b_ + (size_t)(jb * nxn_));
+                double r[4] = {0.0, 0.0, 0.0, 0.0};
+                for (int ia = 0; ia < W; ia++)
+                    _Pragma("omp simd") for (int c = 0; c < 4; c++) r[c] += Sx[ia] * row[4 * ia + c];
+                _Pragma("omp simd") for (int c = 0; c < 4; c++) a[c] += Sy[jb] * r[c];
+            }
         }
+    } else {
+        MPM_FOR_ENTRIES(s, p, W, K, {
+            const double *q = val + 4 * (size_t)nd;
+            for (int c = 0; c < 4; c++) a[c] += w * q[c];
+        });
     }
     for (int c = 0; c < 4; c++) acc[c] = a[c];
 }
