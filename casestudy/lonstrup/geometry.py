@@ -89,10 +89,13 @@ class Params:
     toe_round: float = 0.35        # sand toe apron, fraction of the face [-] (assumption, revised)
     crest_round: float = 0.10      # crest rounding, fraction of the face [-] (assumption, revised)
     gis_dx: float = 10.0           # profile sampling [m]                     (paper, 3.1: GIS resolution 10 m)
-    # clay-sand interface (revised, see data/README.md "Revision"): a bi-planar slip
-    # surface under the face, daylighting on the lower face, steep at the back
-    x_out: float = 110.0           # lower outcrop of the interface on the face [m]   (assumption)
-    dip_low: float = 28.0          # dip of the lower (seaward) part [deg]           (assumption)
+    # clay-sand interface (second revision, see data/README.md "Revision"): a tri-linear slip
+    # surface under the whole face: a flat toe segment under the sand apron, a middle part
+    # under the face, steep at the back
+    x_out: float = 93.0            # lower outcrop of the interface, on the sand apron [m]  (assumption)
+    dip_toe: float = 8.0           # dip of the toe segment [deg]                    (assumption)
+    x_bend: float = 110.0          # end of the toe segment [m]; None: no toe segment (assumption)
+    dip_low: float = 24.0          # dip of the middle part [deg]                    (assumption)
     x_kink: float = 140.0          # where the interface steepens [m]                (assumption)
     dip: float = 60.0              # dip of the upper (inland) part [deg]            (assumption)
 
@@ -291,40 +294,48 @@ def synthetic_profile(p=None):
 def synthetic_interface(profile, p=None):
     """The reconstructed clay-sand interface (clay above), a polyline (k, 2).
 
-    A bi-planar surface under the face: from the lower outcrop on the face
-    at ``x_out`` it rises inland at ``dip_low`` to ``x_kink`` and from there
-    at ``dip`` until it meets the ground again (on the upper face, the crest
-    or the plateau).  The clay is the body between it and the ground.  Both
-    ends are carried 1 m (vertically) past the ground surface along their own
-    segments so the clay body closes cleanly.
+    A tri-linear surface under the face: from the lower outcrop at ``x_out``
+    it rises inland at ``dip_toe`` to ``x_bend`` (the toe segment; omitted
+    when ``x_bend`` is None), at ``dip_low`` to ``x_kink`` and from there at
+    ``dip`` until it meets the ground again (on the upper face, the crest or
+    the plateau).  The clay is the body between it and the ground.  The
+    inland end is carried 1 m (vertically) past the ground surface along its
+    segment, the seaward end along the first segment until 1 m above the
+    ground or as far above it as it gets, so the clay body closes cleanly.
     """
     p = p or Params()
     full = extend_beach(profile, p)
     zg = lambda x: surface_at(full, x)  # noqa: E731
-    tl, tu = np.tan(np.radians(p.dip_low)), np.tan(np.radians(p.dip))
-    if not p.x_toe <= p.x_out < p.x_kink < p.x_right:
-        raise ValueError(f"interface: need x_toe <= x_out < x_kink < right edge, got "
-                         f"x_out = {p.x_out:g}, x_kink = {p.x_kink:g}")
+    segs = ([] if p.x_bend is None else [(p.x_bend, p.dip_toe)]) + [(p.x_kink, p.dip_low)]
+    xs_ = [p.x_out] + [x for x, _ in segs]
+    if not (p.x_toe <= p.x_out and all(a < b for a, b in zip(xs_, xs_[1:])) and
+            xs_[-1] < p.x_right):
+        raise ValueError(f"interface: need x_toe <= x_out < x_bend < x_kink < right edge, got "
+                         f"x_out = {p.x_out:g}, x_bend = {p.x_bend}, x_kink = {p.x_kink:g}")
     z_out = float(zg(p.x_out))
-    P2 = (p.x_kink, z_out + tl * (p.x_kink - p.x_out))
-    if P2[1] >= zg(p.x_kink):
-        raise ValueError(f"dip_low {p.dip_low:g} deg: the interface does not pass below the "
-                         f"ground between x_out and x_kink (the face must be steeper)")
-    # seaward end: the lower segment extended seaward until it is 1 m above the
+    verts, x, z = [], p.x_out, z_out
+    for xe, d in segs:
+        z, x = z + np.tan(np.radians(d)) * (xe - x), xe
+        if z >= zg(x):
+            raise ValueError(f"interface: the segment at {d:g} deg ending at x = {x:g} does not "
+                             f"pass below the ground (the face must be steeper)")
+        verts.append((x, z))
+    # seaward end: the first segment extended seaward until it is 1 m above the
     # ground, or (where the toe flattens first) as far above it as it gets
+    t0 = np.tan(np.radians(segs[0][1]))
     xs = np.linspace(p.x_out, max(p.x_left, p.x_out - 20.0), 2001)
-    gap = z_out + tl * (xs - p.x_out) - zg(xs)
+    gap = z_out + t0 * (xs - p.x_out) - zg(xs)
     x1 = float(xs[np.argmax(gap >= 1.0)] if (gap >= 1.0).any() else xs[np.argmax(gap)])
-    P1 = (x1, z_out + tl * (x1 - p.x_out))
+    P1 = (x1, z_out + t0 * (x1 - p.x_out))
     # inland end: the upper segment until 1 m above the ground
-    xs = np.linspace(p.x_kink, p.x_right, 4001)
-    gap = P2[1] + tu * (xs - p.x_kink) - zg(xs)
+    tu = np.tan(np.radians(p.dip))
+    xs = np.linspace(x, p.x_right, 4001)
+    gap = z + tu * (xs - x) - zg(xs)
     if not (gap >= 1.0).any():
         raise ValueError(f"dip {p.dip:g} deg: the interface never reaches the ground surface "
                          f"inside the box")
     x4 = float(xs[np.argmax(gap >= 1.0)])
-    P4 = (x4, P2[1] + tu * (x4 - p.x_kink))
-    return np.array([P1, P2, P4])
+    return np.array([P1] + verts + [(x4, z + tu * (x4 - x))])
 
 
 def reconstruct_survey(profile, interface, p=None, front=70.0, dx=5.0):
@@ -420,9 +431,10 @@ def write_data(p=None, directory=None):
         "One row per polyline vertex; rows with the same 'interface' form one polyline (x increasing);",
         "'above' is the material between that polyline and the ground surface. Interfaces paint in",
         "file order; everything else is sand. The ends lie at or above the ground so the body closes.",
-        f"Assumed (revised): clay body on the face above a bi-planar interface that daylights on the "
-        f"face at x = {p.x_out:g} m, rises inland at {p.dip_low:g} deg to x = {p.x_kink:g} m, then at "
-        f"{p.dip:g} deg to the ground. See data/README.md."])
+        f"Assumed (second revision): clay body over the whole face on an interface that crops out on "
+        f"the sand apron at x = {p.x_out:g} m, rises inland at {p.dip_toe:g} deg to x = {p.x_bend} m, "
+        f"at {p.dip_low:g} deg to x = {p.x_kink:g} m, then at {p.dip:g} deg to the ground. "
+        f"See data/README.md."])
     _write_csv(d / "post_slide_survey.csv", ["x", "z"], [tuple(map(float, q)) for q in surv], [
         "Lonstrup slide, post-slide ground profile: RECONSTRUCTION, NOT THE SURVEY.",
         "The land survey of 3 December 2008 (paper, Fig. 2 right) is not public. This profile is built",

@@ -143,20 +143,38 @@ ax.set_title("bisection trials")
 fig.tight_layout()
 
 # %% [markdown]
-# The displacement grows smoothly with the density: there is no sharp threshold at
-# this resolution, the bisection finds where the chosen criterion is met.  Below it
-# the clay deforms and the motion decays; well above it the clay slides on.
+# ### The density of the slide run: the smallest that brings the clay to the beach
+#
+# Started, the slide need not reach the beach.  A second bisection, over
+# [trigger, 8000] kg/m³ to 100 kg/m³, finds the smallest density at which the clay
+# front (1st percentile of the clay x) passes the toe of the slope (x = 90 m) by
+# t = 5.8 s, the time at which the paper's clay and sand interact on the beach
+# (§3.3, Fig. 4).  The slide run below uses that density.  The criterion takes a
+# time from the paper's narrative, not the final position; where the clay comes to
+# rest is then a result.
+
+# %%
+w = time.perf_counter()
+runout = L.find_runout(st, P, lo=RHO, log=print)
+WALL["runout bisection"] = time.perf_counter() - w
+RHO_RUN = runout["density"]
+print(f"\nslide-run density: {RHO_RUN:.0f} kg/m^3 ({RHO_RUN / 1900:.2f} x 1900; bracket "
+      f"{runout['bracket'][0]:.0f}-{runout['bracket'][1]:.0f}; criterion: {runout['criterion']}); "
+      f"{len(runout['trials'])} runs, {WALL['runout bisection']:.1f} s")
 
 # %% [markdown]
 # ## 3. The slide
 #
-# At the trigger density, undamped, FLIP, Δt = 0.002 s, to 9.0 s or until the kinetic
-# energy falls below 10⁻³ of its peak (after 1 s).  Snapshots every 0.2 s plus
-# t = 0, 2.9, 5.8, 9.0 s go to `build/casestudy/slide.h5` with an XDMF sidecar
+# At the slide-run density, undamped, FLIP, Δt = 0.002 s, until the sliding motion
+# stops or at most 12 s.  **Stop criterion:** the clay's sliding kinetic energy
+# (½ Σ m u², u the mean velocity of each clay point over the last 0.5 s) below 1 % of
+# its peak, after 1 s; the particle kinetic energy itself keeps a floor of elastic
+# ringing and FLIP noise (`slide.py`).  Snapshots every 0.5 s plus t = 0, 2.9, 5.8,
+# 9.0 s and the last state go to `build/casestudy/slide.h5` with an XDMF sidecar
 # (ParaView); the energy history (every 10 steps) to `/history` in the same file.
 
 # %%
-P = replace(P, clay_density=RHO)
+P = replace(P, clay_density=RHO_RUN)
 H5 = os.path.join(OUT, "slide.h5")
 res = L.run(st, P, output=H5)
 WALL["slide (stepping)"] = res.wall - res.wall_output
@@ -180,6 +198,7 @@ print("XDMF:", pympm.io.xdmf_path(H5), os.path.exists(pympm.io.xdmf_path(H5)))
 # Sand dark, clay light; stripes of 10 m from the initial x show the mechanism.
 
 # %%
+M_TOE = float(geo.read_profile(geo.DATA / "pre_slide_profile.csv")[0, 0])
 SNAPS = sorted(res.snaps)
 stripes = geo.stripes(b0.pos0)
 sec = b0.section
@@ -253,20 +272,39 @@ print(f"points past the cut-off at the end: {int((s['cut'] > 0).sum())} of {sand
 # ### Kinetic energy: when does the slide stop?
 
 # %%
-fig, axs = plt.subplots(1, 2, figsize=(13, 3.8))
-axs[0].semilogy(h["t"], np.maximum(h["kinetic"], 1e-3))
+fig, axs = plt.subplots(1, 3, figsize=(16, 3.8))
+axs[0].semilogy(h["t"], np.maximum(h["kinetic"], 1e-3), label="particle kinetic (all)")
+axs[0].semilogy(h["t"], np.maximum(h["slide_kinetic"], 1e-3), label="clay sliding kinetic (0.5 s)")
+axs[0].axhline(P.stop_ratio * np.nanmax(h["slide_kinetic"]), color="k", lw=0.6, ls="--",
+               label="stop level")
 axs[0].set_xlabel("t [s]")
 axs[0].set_ylabel("kinetic energy [J/m]")
+axs[0].legend(fontsize=8)
 axs[1].plot(h["t"], h["disp_clay"], label="largest clay displacement")
 axs[1].plot(h["t"], h["disp_max"], "--", label="largest displacement (all)")
 axs[1].set_xlabel("t [s]")
 axs[1].set_ylabel("[m]")
 axs[1].legend()
+axs[2].plot(h["t"], h["clay_front"])
+axs[2].axhspan(70, 90, color="orange", alpha=0.15, label="paper: clay at rest, x = 70–90 m")
+axs[2].set_xlabel("t [s]")
+axs[2].set_ylabel("clay front, 1st percentile of x [m]")
+axs[2].legend(fontsize=8)
 fig.tight_layout()
 k = np.argmax(h["kinetic"])
-print(f"kinetic energy peak {h['kinetic'][k]:.3g} J/m at t = {h['t'][k]:.2f} s; at the end "
-      f"{h['kinetic'][-1]:.3g} J/m ({h['kinetic'][-1] / h['kinetic'][k]:.2e} of the peak); "
-      f"stop criterion (< {P.stop_ratio:g} x peak) {'met' if res.stopped == 'kinetic' else 'not met'}")
+ks = np.nanargmax(h["slide_kinetic"])
+print(f"particle kinetic energy peak {h['kinetic'][k]:.3g} J/m at t = {h['t'][k]:.2f} s; at the end "
+      f"{h['kinetic'][-1] / h['kinetic'][k]:.2e} of the peak")
+print(f"clay sliding kinetic energy peak {h['slide_kinetic'][ks]:.3g} J/m at t = {h['t'][ks]:.2f} s; "
+      f"at the end {h['slide_kinetic'][-1] / h['slide_kinetic'][ks]:.2e} of the peak; stop criterion "
+      f"(< {P.stop_ratio:g} x peak) {'met at t = %.2f s' % h['t'][-1] if res.stopped == 'kinetic' else 'not met'}")
+for tt in (2.9, 5.8, 9.0):
+    j = int(np.argmin(abs(h["t"] - tt)))
+    if abs(h["t"][j] - tt) < 0.05:
+        print(f"  t = {tt:.1f} s: clay front {h['clay_front'][j]:.1f} m, sliding kinetic "
+              f"{h['slide_kinetic'][j] / h['slide_kinetic'][ks]:.2f} of the peak")
+tb = h["t"][np.argmax(h["clay_front"] < M_TOE)] if (h["clay_front"] < M_TOE).any() else float("nan")
+print(f"clay front passes the toe (x = {M_TOE:g} m) at t = {tb:.2f} s")
 
 # %% [markdown]
 # ## 4. The final ground surface against the profiles
@@ -309,8 +347,7 @@ for name, *v in rows:
     print(f"{name:36s} " + " ".join(f"{x:10.2f}" for x in v))
 print(f"\nclay front (seaward-most clay): min x {M['clay_front_initial_min']:.1f} -> "
       f"{M['clay_front_min']:.1f} m, 1st percentile {M['clay_front_initial_p1']:.1f} -> "
-      f"{M['clay_front_p1']:.1f} m (paper: clay at rest between x = 70 and 90 m; the "
-      f"reconstructed clay starts on the face, inland of x = 110 m)")
+      f"{M['clay_front_p1']:.1f} m (paper: clay at rest between x = 70 and 90 m)")
 print(f"clay upper end (inland-most clay): x {M['clay_back_initial']:.1f} -> {M['clay_back']:.1f} m")
 print(f"clay on the surface over x = {fmt(M['clay_surface_range'], 1)} m")
 print(f"RMS vertical misfit vs the post-slide reconstruction ({M['rms_stations']} stations): "
@@ -322,7 +359,7 @@ print(f"area balance: run {100 * M['area_change']:+.2f} % (surface area end vs t
       f"particle mass {100 * M['mass_change']:+.2g} %")
 
 # %% [markdown]
-# ## 5. Sensitivity (one at a time, 9 s runs without output)
+# ## 5. Sensitivity (one at a time, runs to the stop criterion or 12 s, without output)
 #
 # Clay density, interface friction, the contact hierarchy, clay cohesion and the
 # interpolation, each changed alone from the default run; and a mesh check with the
@@ -338,8 +375,8 @@ def variant(label, **kw):
     return label, q
 
 
-VARIANTS = [variant(f"clay density {RHO + 1000:.0f}", clay_density=RHO + 1000),
-            variant("clay density 8000", clay_density=8000.0),
+VARIANTS = [variant(f"clay density {RHO:.0f} (trigger)", clay_density=RHO),
+            variant(f"clay density {RHO_RUN + 1000:.0f}", clay_density=RHO_RUN + 1000),
             variant("mu = 0.4", mu=0.4),
             variant("mu = 0.8", mu=0.8),
             variant("clay master", order=(geo.CLAY, geo.SAND)),
@@ -348,7 +385,7 @@ VARIANTS = [variant(f"clay density {RHO + 1000:.0f}", clay_density=RHO + 1000),
             variant("interp mpm", scene={"interp": "mpm"}),
             variant("interp gauss2", scene={"interp": "gauss2"})]
 if QUICK:
-    VARIANTS = VARIANTS[1:2]
+    VARIANTS = VARIANTS[:1]
 w = time.perf_counter()
 SENS = [("default", P, res, ev)]
 for label, q in VARIANTS:
@@ -369,13 +406,14 @@ if not QUICK:
     print(f"cells halved: {stf.built.sim.n} points, settle {stf.steps} steps, run {rf.wall:.1f} s, "
           f"{rf.stopped}")
 
-print(f"\n{'variant':22s} {'runout':>7s} {'crest':>7s} {'clay x1%':>8s} {'d_clay':>7s} {'RMS':>6s} "
-      f"{'cut':>5s} {'end':>8s}")
+print(f"\n{'variant':26s} {'runout':>7s} {'crest':>7s} {'clay x1%':>8s} {'d_clay':>7s} {'RMS':>6s} "
+      f"{'area%':>6s} {'cut':>5s} {'end':>8s} {'t_end':>6s}")
 for label, q, r, e in SENS:
     m = e["metrics"]
-    print(f"{label:22s} {m['runout']:7.2f} {m['crest_retreat']:7.2f} {m['clay_front_p1']:8.1f} "
+    print(f"{label:26s} {m['runout']:7.2f} {m['crest_retreat']:7.2f} {m['clay_front_p1']:8.1f} "
           f"{r.history['disp_clay'][-1]:7.2f} {m['rms_run_vs_survey']:6.2f} "
-          f"{r.history['n_cut'][-1]:5d} {r.stopped if not r.failure else 'FAILED':>8s}")
+          f"{100 * m['area_change']:+6.2f} {r.history['n_cut'][-1]:5d} "
+          f"{r.stopped if not r.failure else 'FAILED':>8s} {r.history['t'][-1]:6.2f}")
     if r.failure:
         print("   ", r.failure)
 
@@ -437,4 +475,6 @@ WALL["total (this notebook)"] = time.perf_counter() - T_START
 for k, v in WALL.items():
     print(f"{k:32s} {v:7.1f} s")
 print(f"default case (initial stress + slide incl. output): "
-      f"{WALL['initial stress'] + res.wall:.1f} s on {P.scene.threads or 'default'} thread(s)")
+      f"{WALL['initial stress'] + res.wall:.1f} s on {P.scene.threads or 'default'} thread(s): "
+      f"initial stress {WALL['initial stress']:.1f} s, slide stepping {WALL['slide (stepping)']:.1f} s, "
+      f"HDF5 output {WALL['slide (HDF5 output)']:.1f} s")

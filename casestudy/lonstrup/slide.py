@@ -15,8 +15,25 @@ Procedure
 3. **Trigger**: the clay density is raised in the same step (the paper's
    "increasing the density of the clay", Section 4): the settled stress
    no longer balances the heavier clay.  The run is undamped, Delta t =
-   0.002 s (paper, Section 3.3), to ``t_end`` = 9.0 s or until the motion
-   stops (:data:`Params.stop_ratio`).
+   0.002 s (paper, Section 3.3), until the sliding motion stops or at most
+   ``t_end`` = 12 s (the paper's slide lasts about 9 s; the limit leaves
+   room to see whether and when this one stops).
+
+Stop criterion.  The slide has stopped when the clay's *sliding* kinetic
+energy, 1/2 sum m |u|^2 with u the clay points' mean velocity over the last
+``stop_window`` (0.5 s, i.e. displacement / 0.5 s), falls below
+``stop_ratio`` (1 %) of its peak, after ``stop_after`` (1 s).  Not the
+particle kinetic energy itself: after the clay has come to rest (its front
+static to 0.1 m over several seconds) the undamped section keeps ringing
+and the FLIP particle velocities keep a noise of about 0.6 m/s (median over
+the clay), so the particle kinetic energy stays at about 6 % of its peak
+(measured, 4 000 kg/m^3 to 13 s) and a ratio test on it never ends a run.
+The windowed velocity averages the oscillation out.
+
+Densities.  :func:`find_trigger` finds the smallest density that starts the
+slide (criterion below); :func:`find_runout` the smallest at which the
+clay reaches the beach by the paper's 5.8 s.  The slide run uses the
+latter (``Params.clay_density``; the report sets it from the bisection).
 
 Contact hierarchy.  The core's "hierarchy" normals take the master body's
 own mass-gradient normal at a shared node and give the slave its negative
@@ -39,8 +56,10 @@ Performance note: on an otherwise idle 2-core machine the slide runs 1.4
 times faster on 2 threads (200 steps: 0.172 s against 0.241 s); while
 other jobs kept both cores busy, 2 threads ran 12 times slower than one
 (1.96 s against 0.165 s: OpenMP threads waiting for a core at every
-barrier).  The case study runs on one thread (``threads=1``) so that its
-run time does not depend on what else the machine does.
+barrier), and again 4.3-5.5 times slower when one other process kept one
+core busy (2 s of slide: 5.4 and 6.8 s against 1.25 s).  The case study
+runs on one thread (``threads=1``) so that its run time does not depend on
+what else the machine does.
 """
 from dataclasses import dataclass, field, replace
 import json
@@ -55,6 +74,7 @@ from . import geometry as geo
 from . import scene as S
 
 __all__ = ["Params", "Result", "settle", "build", "run", "find_trigger", "slid",
+           "find_runout", "reached_beach",
            "QUICK", "PAPER_TIMES", "final_state", "evaluate", "contact"]
 
 PAPER_TIMES = (0.0, 2.9, 5.8, 9.0)      # the paper's Fig. 4 snapshots [s]
@@ -63,21 +83,28 @@ PAPER_TIMES = (0.0, 2.9, 5.8, 9.0)      # the paper's Fig. 4 snapshots [s]
 @dataclass
 class Params:
     """Slide-run parameters.  Paper values marked (paper, section)."""
-    scene: S.Params = field(default_factory=lambda: S.Params(threads=1, sand_e_max=0.8))
-    clay_density: float = 2710.0    # trigger density of the slide run [kg/m^3] (set from find_trigger)
+    # settle_tol 1e-5 (scene default 1e-6): 3 400 instead of 3 960 settling steps; the settled
+    # stress differs by 0.3 % (relative L2) and the K0 errors by < 0.001 (measured, README)
+    scene: S.Params = field(default_factory=lambda: S.Params(threads=1, sand_e_max=0.8,
+                                                             settle_tol=1e-5))
+    clay_density: float = 4500.0    # density of the slide run [kg/m^3] (the report sets it from find_runout)
     mu: float = 0.6                 # clay-sand friction (paper, 3.2)
     order: tuple = (geo.SAND, geo.CLAY)   # contact hierarchy, master first (see module doc)
     normals: str = "hierarchy"
-    t_end: float = 9.0              # [s] (paper, 3.3: the slide lasts about 9 s)
+    t_end: float = 12.0             # [s] limit (paper, 3.3: the slide lasts about 9 s); the stop criterion ends it
     sample_every: int = 10          # energy history interval [steps]
-    snap_every: float = 0.2         # regular HDF5 snapshots [s], plus PAPER_TIMES
-    stop_ratio: float = 1e-3        # stop once kinetic < stop_ratio x its peak (after stop_after)
+    snap_every: float = 0.5         # regular HDF5 snapshots [s], plus PAPER_TIMES
+    stop_ratio: float = 1e-2        # stop once the clay's sliding kinetic energy < stop_ratio x its peak
+    stop_window: float = 0.5        # [s] the sliding velocity is the clay displacement over this window
     stop_after: float = 1.0         # [s]
     # trigger bisection
     T_short: float = 3.0            # [s]
     threshold: float = None         # [m]; None: one cell h
     bracket: tuple = (1900.0, 8000.0)   # [kg/m^3]
     tol: float = 50.0               # [kg/m^3]
+    # runout bisection (find_runout): the clay front reaches the beach by T_beach
+    T_beach: float = 5.8            # [s] (paper, 3.3 and Fig. 4: clay and sand interact on the beach at 5.8 s)
+    runout_tol: float = 100.0       # [kg/m^3]
 
 
 def QUICK(p=None):
@@ -85,8 +112,8 @@ def QUICK(p=None):
     points) and a 3 s slide; bisection to 400 kg/m^3 over 1.5 s runs with
     a 1 m threshold."""
     p = p or Params()
-    return replace(p, scene=S.coarse(p.scene), t_end=3.0, T_short=1.5, tol=400.0,
-                   snap_every=0.5, threshold=1.0)
+    return replace(p, scene=S.coarse(p.scene), t_end=6.0, T_short=1.5, tol=400.0,
+                   snap_every=0.5, threshold=1.0, T_beach=5.8, runout_tol=1000.0)
 
 
 @dataclass
@@ -187,7 +214,10 @@ def run(settled, p=None, clay_density=None, t_end=None, output=None, keep=None, 
     if any(s % every for s in snap_steps | keep_steps):
         every = int(np.gcd.reduce(np.array(sorted(snap_steps | keep_steps | {every}))))
     H = {k: [] for k in ("t", "kinetic", "strain", "gravity", "disp_max", "disp_clay",
-                         "n_bodies", "n_cut")}
+                         "n_bodies", "n_cut", "clay_front", "slide_kinetic")}
+    mclay = mass0[clay]
+    lag = max(1, int(round(p.stop_window / (every * dt))))   # samples per stop window
+    back = []                                                # clay positions of the last window
     snaps = {}
     writer = pympm.io.RunWriter(output, sim) if output else None
     w_out = [0.0]
@@ -205,6 +235,15 @@ def run(settled, p=None, clay_density=None, t_end=None, output=None, keep=None, 
         H["disp_clay"].append(float(d[clay].max()) if clay.any() else 0.0)
         H["n_bodies"].append(len(np.unique(s.body[0])))
         H["n_cut"].append(int((s.state[2] > 0).sum()))
+        xc = np.asarray(s.pos)[:, clay].copy()
+        H["clay_front"].append(float(np.percentile(xc[0], 1)) if clay.any() else float("nan"))
+        back.append(xc)
+        if len(back) > lag:
+            u = (xc - back.pop(0)) / (lag * every * dt)      # mean velocity over the window
+            ks = 0.5 * float(np.sum(mclay * (u[0] ** 2 + u[1] ** 2)))
+        else:
+            ks = float("nan")
+        H["slide_kinetic"].append(ks)
         k = s.step
         if k in keep_steps:
             snaps[round(t, 6)] = _snap(s)
@@ -212,8 +251,9 @@ def run(settled, p=None, clay_density=None, t_end=None, output=None, keep=None, 
             w = _time.perf_counter()
             writer.write(s)
             w_out[0] += _time.perf_counter() - w
-        peak[0] = max(peak[0], e["kinetic"])
-        if stop and t >= p.stop_after and e["kinetic"] < p.stop_ratio * peak[0]:
+        if ks == ks:
+            peak[0] = max(peak[0], ks)
+        if stop and t >= p.stop_after and ks < p.stop_ratio * peak[0]:
             why[0] = "kinetic"
             return True
         return False
@@ -246,7 +286,8 @@ def run(settled, p=None, clay_density=None, t_end=None, output=None, keep=None, 
             g.attrs["stopped"] = why[0]
             g.attrs["params"] = json.dumps({"mu": p.mu, "order": list(p.order),
                                             "normals": p.normals, "t_end": t_end,
-                                            "stop_ratio": p.stop_ratio}, sort_keys=True)
+                                            "stop_ratio": p.stop_ratio,
+                                            "stop_window": p.stop_window}, sort_keys=True)
     return Result(p, b.params.clay_density, b, pos0, hist, snaps, str(output or ""),
                   sim.step, why[0], failure, wall, w_out[0], sim.contact_stats(), J0, mass0)
 
@@ -302,6 +343,60 @@ def find_trigger(settled, p=None, log=None):
             "wall": _time.perf_counter() - w0, "criterion":
             f"largest clay displacement > {threshold(p):g} m within {p.T_short:g} s",
             "tol": p.tol}
+
+
+def reached_beach(r, p):
+    """The runout bisection's criterion: the clay front (1st percentile of
+    the clay x) has passed the toe of the slope (the first point of the
+    pre-slide profile, x = 90 m) within the run."""
+    g = r.built.section.params
+    x_toe = float(geo.read_profile(g.profile_csv or geo.DATA / "pre_slide_profile.csv")[0, 0])
+    return bool(np.nanmin(r.history["clay_front"]) < x_toe)
+
+
+def find_runout(settled, p=None, lo=None, log=None):
+    """Smallest clay density at which the slide reaches the beach by ``p.T_beach``.
+
+    Each trial is a run of ``p.T_beach`` seconds (the paper's 5.8 s, when
+    its clay and sand interact on the beach) from the settled state;
+    criterion :func:`reached_beach`.  Bracket [``lo`` (default the low end
+    of ``p.bracket``), high end of ``p.bracket``], both ends checked first;
+    bisection to ``p.runout_tol``.
+
+    Returns
+    -------
+    dict
+        as :func:`find_trigger`; trials are (density, clay front at the end
+        of the trial [m], reached, seconds).
+    """
+    p = p or Params()
+    w0 = _time.perf_counter()
+    trials = []
+
+    def trial(rho):
+        r = run(settled, p, rho, t_end=p.T_beach, stop=False)
+        ok = reached_beach(r, p)
+        front = float(np.nanmin(r.history["clay_front"]))
+        trials.append((float(rho), front, ok, r.wall))
+        if log:
+            log(f"  rho = {rho:7.1f} kg/m^3: clay front (1st percentile) {front:6.1f} m by "
+                f"{p.T_beach:g} s -> {'on the beach' if ok else 'not on the beach'}"
+                + (f" ({r.failure})" if r.failure else ""))
+        return ok
+
+    lo = float(p.bracket[0] if lo is None else lo)
+    hi = float(p.bracket[1])
+    if trial(lo):
+        raise RuntimeError(f"find_runout: at the low end {lo} the slide already reaches the beach")
+    if not trial(hi):
+        raise RuntimeError(f"find_runout: at the high end {hi} the slide does not reach the beach")
+    while hi - lo > p.runout_tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if trial(mid) else (mid, hi)
+    return {"density": hi, "bracket": (lo, hi), "trials": trials,
+            "wall": _time.perf_counter() - w0, "criterion":
+            f"clay front (1st percentile) seaward of the toe by {p.T_beach:g} s",
+            "tol": p.runout_tol}
 
 
 def final_state(r):

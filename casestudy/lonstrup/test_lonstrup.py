@@ -128,7 +128,9 @@ def test_generator_matches_its_description():
     assert np.all(prof[prof[:, 0] >= p.x_crest, 1] == p.z_toe + p.cliff_height)
     itf = geo.synthetic_interface(prof, p)
     seg = np.diff(itf, axis=0)
-    assert np.isclose(np.degrees(np.arctan2(seg[-1, 1], seg[-1, 0])), p.dip)
+    np.testing.assert_allclose(np.degrees(np.arctan2(seg[:, 1], seg[:, 0])),
+                               [p.dip_toe, p.dip_low, p.dip])
+    assert np.isclose(itf[1, 0], p.x_bend) and np.isclose(itf[2, 0], p.x_kink)
     surv, angle = geo.reconstruct_survey(prof, itf, p)
     full = geo.extend_beach(prof, p)
     a0 = geo.area_below(full, p.z_base, p.x_left, p.x_right)
