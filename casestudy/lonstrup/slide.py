@@ -87,12 +87,13 @@ class Params:
     # stress differs by 0.3 % (relative L2) and the K0 errors by < 0.001 (measured, README)
     scene: S.Params = field(default_factory=lambda: S.Params(threads=1, sand_e_max=0.8,
                                                              settle_tol=1e-5))
+    settle_dt: float = 0.004        # time step of the initial-stress stage [s] (see settle)
     clay_density: float = 4500.0    # density of the slide run [kg/m^3] (the report sets it from find_runout)
     mu: float = 0.6                 # clay-sand friction (paper, 3.2)
     order: tuple = (geo.SAND, geo.CLAY)   # contact hierarchy, master first (see module doc)
     normals: str = "hierarchy"
     t_end: float = 12.0             # [s] limit (paper, 3.3: the slide lasts about 9 s); the stop criterion ends it
-    sample_every: int = 10          # energy history interval [steps]
+    sample_every: int = 25          # history and stop-test interval [steps] (0.05 s; the callback costs ~4 %, at 10 steps ~10 %)
     snap_every: float = 0.5         # regular HDF5 snapshots [s], plus PAPER_TIMES
     stop_ratio: float = 1e-2        # stop once the clay's sliding kinetic energy < stop_ratio x its peak
     stop_window: float = 0.5        # [s] the sliding velocity is the clay displacement over this window
@@ -137,9 +138,19 @@ class Result:
 
 
 def settle(p=None):
-    """The elastic initial-stress state of :func:`scene.initial_stress` (raises on failure)."""
+    """The elastic initial-stress state of :func:`scene.initial_stress` (raises on failure).
+
+    The quasi-static stage runs at ``p.settle_dt`` (default 0.004 s, twice
+    the slide's 0.002 s: Courant number 0.72 for the elastic P-wave at
+    h / 3) with the same ramp time (1 s) and criterion; the settled state is
+    an equilibrium, not a trajectory.  Measured on the full section: 1 510
+    steps against 3 400 at 0.002 s, settled stresses within 0.36 %
+    (relative L2) and positions within 8 mm of the 0.002-s state, K0
+    errors within 0.002 (README).  None: the slide's time step.
+    """
     p = p or Params()
-    st = S.initial_stress(p.scene, elastic=True)
+    sp = p.scene if p.settle_dt is None else replace(p.scene, dt=p.settle_dt)
+    st = S.initial_stress(sp, elastic=True)
     if st.failure or not st.settled:
         raise RuntimeError(f"initial stress did not settle: {st.failure or st.ratio}")
     return st

@@ -134,6 +134,17 @@ def test_slide_quick_runs_and_writes(tmp_path):
     st = L.settle(p)
     r0 = L.run(st, p, 1900.0, t_end=p.T_short, stop=False)
     assert not r0.failure and not L.slid(r0, p), r0.history["disp_clay"].max()
+    # at the natural density the stop criterion (the clay's windowed sliding
+    # kinetic energy below 1 % of its peak) ends the run well before t_end,
+    # with the clay front where it started (measured: 4.15 s, 0.23 m)
+    rs = L.run(st, p, 1900.0, keep=())
+    h = rs.history
+    assert rs.stopped == "kinetic" and h["t"][-1] < p.t_end - 1.0, (rs.stopped, h["t"][-1])
+    assert abs(h["clay_front"][-1] - h["clay_front"][0]) < 1.0 and not L.reached_beach(rs, p)
+    assert np.isnan(h["slide_kinetic"][0]) and np.nanmax(h["slide_kinetic"]) > 0
+    # a heavy clay reaches the beach by the paper's 5.8 s (the runout bisection's criterion)
+    rb = L.run(st, p, 8000.0, t_end=p.T_beach, stop=False, keep=())
+    assert L.reached_beach(rb, p), np.nanmin(rb.history["clay_front"])
     out = tmp_path / "slide.h5"
     r = L.run(st, p, 8000.0, t_end=3.0, output=out)
     assert not r.failure, r.failure
