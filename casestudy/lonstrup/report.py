@@ -72,9 +72,10 @@ def fmt(v, nd=2):
 # over the column, σh = K0 σv, in the level parts of the section.
 
 # %%
-w = time.perf_counter()
+w, c = time.perf_counter(), time.process_time()
 st = L.settle(P)
 WALL["initial stress"] = time.perf_counter() - w
+CPU = {"initial stress": time.process_time() - c}
 print(f"settled in {st.steps} steps ({st.ramp_steps} ramp), kinetic/strain = {st.ratio:.2e}, "
       f"{WALL['initial stress']:.1f} s")
 k0 = S.k0_compare(st)
@@ -176,7 +177,9 @@ print(f"\nslide-run density: {RHO_RUN:.0f} kg/m^3 ({RHO_RUN / 1900:.2f} x 1900; 
 # %%
 P = replace(P, clay_density=RHO_RUN)
 H5 = os.path.join(OUT, "slide.h5")
+c = time.process_time()
 res = L.run(st, P, output=H5)
+CPU["slide"] = time.process_time() - c
 WALL["slide (stepping)"] = res.wall - res.wall_output
 WALL["slide (HDF5 output)"] = res.wall_output
 print(f"slide: {res.steps} steps to t = {res.steps * P.scene.dt:.2f} s, ended by {res.stopped}; "
@@ -435,37 +438,79 @@ fig.tight_layout()
 # %% [markdown]
 # ## 6. Against the paper's Section 3.3 narrative
 #
+# The quantities the narrative below refers to, from the default run's kept states
+# (t = 0, 2.9, 5.8, 9.0 s and the end): "plastic" is equivalent plastic strain
+# above 0.1; the sand "under the face" is the sand that started at x = 100–150 m
+# above sea level; "the beach" is the sand that started seaward of x = 92 m; "the
+# upper slope" the sand that started at x = 130–150 m.
+
+# %%
+s0 = res.snaps[min(res.snaps)]
+clay0 = b0.material == geo.CLAY
+x0, z0 = s0["pos"][:, 0], s0["pos"][:, 1]
+face = (~clay0) & (x0 > 100) & (x0 < 150) & (z0 > 0)
+for t in sorted(res.snaps)[1:]:
+    s = res.snaps[t]
+    d = np.hypot(*(s["pos"] - s0["pos"]).T)
+    pl = s["eps_p"] > 0.1
+    print(f"t = {t:4.2f} s: clay displacement median {np.median(d[clay0]):5.1f} m, sand under the "
+          f"face {np.median(d[face]):4.2f} m | plastic: clay {int((pl & clay0).sum())} of "
+          f"{int(clay0.sum())}, sand {int((pl & ~clay0).sum())} of {int((~clay0).sum())} "
+          f"(beach {int((pl & ~clay0 & (x0 < 92)).sum())}, upper slope "
+          f"{int((pl & ~clay0 & (x0 > 130) & (x0 < 150)).sum())})")
+
+# %% [markdown]
 # Point by point, as seen in the full-resolution default run (figures and numbers
-# above; `casestudy/README.md` records them).  The geometry is the *revised*
-# reconstruction (`data/README.md`, "Revision"): a clay body on the upper face
-# resting on a bi-planar clay–sand interface (28° below the face, 60° at the back)
-# that daylights on the face at x = 110 m, with no keel under the beach.
+# above; `casestudy/README.md` records them).  The geometry is the *second
+# revision* of the reconstruction (`data/README.md`): a clay body over the whole
+# face on a tri-linear clay–sand interface (8° under the sand apron, 24° under the
+# face, 60° at the back) cropping out on the apron at x = 93 m.  The slide runs at
+# the density found by the runout bisection (4 466 kg/m³, 2.35 × the paper's ρ0);
+# the smallest density that starts the slide by the one-cell criterion is
+# 2 615 kg/m³ (1.38 ×).
 #
-# 1. *Slip starts at the interface* — **partly.** By 2.9 s the sand under the
-#    interface has yielded along most of it (equivalent plastic strain above 0.1 at
-#    x ≈ 100–160 m), and the clay yields mainly at x ≈ 130–150 m, around the kink of
-#    the interface at x = 140 m where it must shear to move.  The paper calls the
-#    plastic deformation of the sand "of little importance" at 2.9 s; here it is not.
-# 2. *The clay slides down over the sand* — **partly.** At the trigger density the
-#    clay moves along the interface and out over the lower face, but a few metres in
-#    9 s, not down to the beach.  Higher densities move it further (sensitivity
-#    table).
-# 3. *Sand at the beach deforms plastically and stops the slide* — **not reached at
-#    the trigger density**: the clay does not get to the beach within 9 s, and the
-#    motion has not stopped at 9 s (kinetic energy above the stop criterion).
-# 4. *Plastic zone in the sand at the upper slope (x = 130–150 m)* — **present,
-#    but not confined there**: the sand yields under the whole interface (x ≈ 100–160 m),
-#    most at x ≈ 140–150 m below the 60° back left exposed by the clay.
-# 5. *Clay at rest between x = 70 and 90 m* — **now a test, not met at the trigger
-#    density**: the clay starts inland of x = 110 m, and its front is printed above
-#    against 70–90 m.
+# 1. *Slip starts at the interface* — **yes.** At 2.9 s the clay has moved 8.0 m
+#    (median) while the sand under the face has moved 0.33 m: the clay slips on the
+#    sand.  Only 127 of the 10 136 sand points are plastic at 2.9 s (most at the
+#    60° back, x ≈ 148–155 m), so the sand's plastic deformation is of little
+#    importance then, as in the paper.  The clay, however, yields through most of
+#    its body (554 of 820 points plastic at 2.9 s), more than the paper's "some
+#    plastic deformations taking place in the clay".
+# 2. *The clay slides down over the sand* — **yes**: its front (1st percentile)
+#    moves from 100.1 m to 98.8 m by 2.9 s and passes the toe of the slope
+#    (x = 90 m) at 5.8 s (the runout bisection's criterion, so this is by
+#    construction of the density, not a result).
+# 3. *Sand at the beach deforms plastically and helps stop the slide* — **yes**:
+#    plastic beach sand grows from 4 points at 2.9 s to 61 at 5.8 s and 187 at
+#    9.0 s, while the clay decelerates on the beach (sliding kinetic energy 85 % of
+#    its peak at 5.8 s, 9 % at 9.0 s).  The relative weight of the beach sand's
+#    normal forces and the basal friction in stopping it was not separated.
+# 4. *Plastic zone in the sand at the upper slope (x = 130–150 m), between 5.8 and
+#    9.0 s* — **yes**: 60 plastic sand points there at 2.9 s, 178 at 5.8 s, 205 at
+#    9.0 s, under the 60° back left exposed by the clay; the crest metric retreats
+#    21 m because the scarp at the clay's back (and that sand) moved, against
+#    7.3 m in the post-slide reconstruction.
+# 5. *Clay at rest between x = 70 and 90 m, after about 9 s* — **the position
+#    yes, the time 0.8 s later**: the stop criterion (sliding kinetic energy below
+#    1 % of its peak) is met at 9.80 s, not within 9 s; at 9.0 s the front is at
+#    78.5 m and still moving slowly (9 % of the peak sliding energy).  At rest the
+#    front is at 77.9 m (1st percentile; seaward-most clay point 73.8 m), the toe of
+#    the deposit runs out 27.8 m, the RMS misfit to the post-slide reconstruction is
+#    2.34 m (the pre-slide profile: 4.94 m) and the area below the surface is
+#    2.0 % larger than at t = 0 (dilation, and 321 sand points past the cut-off).
+#    The "newly formed interface with an inclination opposite to the original
+#    slope" was not checked.
 #
-# What differs and why: the reconstruction is marginal by construction (the paper's
-# trigger, a heavier clay, needs a clay body close to failure), so at the natural
-# density it already yields and moves by about 2 m before coming to rest, the onset
-# is gradual, and the result near the trigger is sensitive to everything (density,
-# μ, cohesion, hierarchy, mesh).  The paper gives neither its layer geometry nor its
-# trigger density.
+# What differs and why: the density that brings the clay to the beach is 2.35 × the
+# natural one, far above what rain can add to a clay (saturation takes 1900 kg/m³
+# to perhaps 2 100–2 200); the paper does not give its trigger density.  The clay's
+# 100 kPa undrained cohesion holds this reconstruction's body up to 2 615 kg/m³,
+# and between 2 615 and 4 466 kg/m³ the slide starts but stops on the apron: with
+# μ = 0.6 (31°) on a mostly flatter interface, the clay's runout is set by how
+# much heavier it is.  The reconstruction's interface was chosen among a few
+# variants (data/README.md) on its behaviour at 1900 kg/m³ and its size, not on the
+# final position; the slide density was chosen by a criterion that uses the
+# paper's 5.8 s; the final position, stop time, runout and misfit are results.
 
 # %% [markdown]
 # ## Run time
@@ -477,4 +522,7 @@ for k, v in WALL.items():
 print(f"default case (initial stress + slide incl. output): "
       f"{WALL['initial stress'] + res.wall:.1f} s on {P.scene.threads or 'default'} thread(s): "
       f"initial stress {WALL['initial stress']:.1f} s, slide stepping {WALL['slide (stepping)']:.1f} s, "
-      f"HDF5 output {WALL['slide (HDF5 output)']:.1f} s")
+      f"HDF5 output {WALL['slide (HDF5 output)']:.1f} s; CPU time of this process "
+      f"{CPU['initial stress'] + CPU['slide']:.1f} s (initial stress {CPU['initial stress']:.1f} s, "
+      f"slide {CPU['slide']:.1f} s)")
+print(f"load average at the end: {os.getloadavg()[0]:.2f} (1 min) on {os.cpu_count()} cores")

@@ -87,7 +87,7 @@ class Params:
     # stress differs by 0.3 % (relative L2) and the K0 errors by < 0.001 (measured, README)
     scene: S.Params = field(default_factory=lambda: S.Params(threads=1, sand_e_max=0.8,
                                                              settle_tol=1e-5))
-    settle_dt: float = 0.004        # time step of the initial-stress stage [s] (see settle)
+    settle_dt_factor: float = 2.0   # initial-stress time step / the slide's (see settle); None: 1
     clay_density: float = 4500.0    # density of the slide run [kg/m^3] (the report sets it from find_runout)
     mu: float = 0.6                 # clay-sand friction (paper, 3.2)
     order: tuple = (geo.SAND, geo.CLAY)   # contact hierarchy, master first (see module doc)
@@ -140,16 +140,18 @@ class Result:
 def settle(p=None):
     """The elastic initial-stress state of :func:`scene.initial_stress` (raises on failure).
 
-    The quasi-static stage runs at ``p.settle_dt`` (default 0.004 s, twice
-    the slide's 0.002 s: Courant number 0.72 for the elastic P-wave at
-    h / 3) with the same ramp time (1 s) and criterion; the settled state is
-    an equilibrium, not a trajectory.  Measured on the full section: 1 510
-    steps against 3 400 at 0.002 s, settled stresses within 0.36 %
-    (relative L2) and positions within 8 mm of the 0.002-s state, K0
-    errors within 0.002 (README).  None: the slide's time step.
+    The quasi-static stage runs at ``p.settle_dt_factor`` (2) times the
+    slide's time step (0.004 s at the paper's 0.002 s: Courant number 0.72
+    for the elastic P-wave at h / 3; the factor keeps that number when the
+    cells are halved) with the same ramp time (1 s) and criterion; the
+    settled state is an equilibrium, not a trajectory.  Measured on the full
+    section: 1 510 steps against 3 400 at 0.002 s, settled stresses within
+    0.36 % (relative L2) and positions within 8 mm of the 0.002-s state, K0
+    errors within 0.002 (README).
     """
     p = p or Params()
-    sp = p.scene if p.settle_dt is None else replace(p.scene, dt=p.settle_dt)
+    f = 1.0 if p.settle_dt_factor is None else float(p.settle_dt_factor)
+    sp = replace(p.scene, dt=p.scene.dt * f)
     st = S.initial_stress(sp, elastic=True)
     if st.failure or not st.settled:
         raise RuntimeError(f"initial stress did not settle: {st.failure or st.ratio}")
