@@ -22,7 +22,7 @@ polylines of ``data/layers.csv`` (:func:`classify`).
 
 Point count.  The default reconstruction gives 10 956 points against the
 paper's 10 977 (-21, -0.19 %; :func:`point_count` computes it, the tests
-check it): 417 clay and 10 539 sand points in 1 260 of the 2 560 cells.  The
+check it): 820 clay and 10 136 sand points in 1 260 of the 2 560 cells.  The
 count is fixed by the area below the surface, 10 977 (h/3)^2 = 7 623 m^2
 at h = 2.5 m.  The one datum with no other source, the base elevation
 ``z_base``, was set (to the nearest 0.5 m: -21.5 m) to match that area; the

@@ -471,9 +471,9 @@ for t in sorted(res.snaps)[1:]:
 #
 # 1. *Slip starts at the interface* — **yes.** At 2.9 s the clay has moved 8.0 m
 #    (median) while the sand under the face has moved 0.33 m: the clay slips on the
-#    sand.  Only 127 of the 10 136 sand points are plastic at 2.9 s (most at the
-#    60° back, x ≈ 148–155 m), so the sand's plastic deformation is of little
-#    importance then, as in the paper.  The clay, however, yields through most of
+#    sand.  Only 127 of the 10 136 sand points are plastic at 2.9 s (half of them
+#    starting inland of x = 148 m, at the 60° back), so the sand's plastic
+#    deformation is of little importance then, as in the paper.  The clay, however, yields through most of
 #    its body (554 of 820 points plastic at 2.9 s), more than the paper's "some
 #    plastic deformations taking place in the clay".
 # 2. *The clay slides down over the sand* — **yes**: its front (1st percentile)
@@ -486,9 +486,9 @@ for t in sorted(res.snaps)[1:]:
 #    its peak at 5.8 s, 9 % at 9.0 s).  The relative weight of the beach sand's
 #    normal forces and the basal friction in stopping it was not separated.
 # 4. *Plastic zone in the sand at the upper slope (x = 130–150 m), between 5.8 and
-#    9.0 s* — **yes**: 60 plastic sand points there at 2.9 s, 178 at 5.8 s, 205 at
-#    9.0 s, under the 60° back left exposed by the clay; the crest metric retreats
-#    21 m because the scarp at the clay's back (and that sand) moved, against
+#    9.0 s* — **yes, but not only then**: 39 plastic sand points there at 2.9 s,
+#    124 at 5.8 s, 146 at 9.0 s, under the 60° back left exposed by the clay; the
+#    crest metric retreats 21 m because the scarp at the clay's back (and that sand) moved, against
 #    7.3 m in the post-slide reconstruction.
 # 5. *Clay at rest between x = 70 and 90 m, after about 9 s* — **the position
 #    yes, the time 0.8 s later**: the stop criterion (sliding kinetic energy below
@@ -502,8 +502,8 @@ for t in sorted(res.snaps)[1:]:
 #    slope" was not checked.
 #
 # What differs and why: the density that brings the clay to the beach is 2.35 × the
-# natural one, far above what rain can add to a clay (saturation takes 1900 kg/m³
-# to perhaps 2 100–2 200); the paper does not give its trigger density.  The clay's
+# natural one, far more than the paper's "the clay became heavier" with rain
+# suggests; the paper does not give its trigger density.  The clay's
 # 100 kPa undrained cohesion holds this reconstruction's body up to 2 615 kg/m³,
 # and between 2 615 and 4 466 kg/m³ the slide starts but stops on the apron: with
 # μ = 0.6 (31°) on a mostly flatter interface, the clay's runout is set by how
