@@ -72,9 +72,10 @@ def fmt(v, nd=2):
 # over the column, σh = K0 σv, in the level parts of the section.
 
 # %%
-w = time.perf_counter()
+w, c = time.perf_counter(), time.process_time()
 st = L.settle(P)
 WALL["initial stress"] = time.perf_counter() - w
+CPU = {"initial stress": time.process_time() - c}
 print(f"settled in {st.steps} steps ({st.ramp_steps} ramp), kinetic/strain = {st.ratio:.2e}, "
       f"{WALL['initial stress']:.1f} s")
 k0 = S.k0_compare(st)
@@ -143,22 +144,42 @@ ax.set_title("bisection trials")
 fig.tight_layout()
 
 # %% [markdown]
-# The displacement grows smoothly with the density: there is no sharp threshold at
-# this resolution, the bisection finds where the chosen criterion is met.  Below it
-# the clay deforms and the motion decays; well above it the clay slides on.
+# ### The density of the slide run: the smallest that brings the clay to the beach
+#
+# Started, the slide need not reach the beach.  A second bisection, over
+# [trigger, 8000] kg/m³ to 100 kg/m³, finds the smallest density at which the clay
+# front (1st percentile of the clay x) passes the toe of the slope (x = 90 m) by
+# t = 5.8 s, the time at which the paper's clay and sand interact on the beach
+# (§3.3, Fig. 4).  The slide run below uses that density.  The criterion takes a
+# time from the paper's narrative, not the final position; where the clay comes to
+# rest is then a result.
+
+# %%
+w = time.perf_counter()
+runout = L.find_runout(st, P, lo=RHO, log=print)
+WALL["runout bisection"] = time.perf_counter() - w
+RHO_RUN = runout["density"]
+print(f"\nslide-run density: {RHO_RUN:.0f} kg/m^3 ({RHO_RUN / 1900:.2f} x 1900; bracket "
+      f"{runout['bracket'][0]:.0f}-{runout['bracket'][1]:.0f}; criterion: {runout['criterion']}); "
+      f"{len(runout['trials'])} runs, {WALL['runout bisection']:.1f} s")
 
 # %% [markdown]
 # ## 3. The slide
 #
-# At the trigger density, undamped, FLIP, Δt = 0.002 s, to 9.0 s or until the kinetic
-# energy falls below 10⁻³ of its peak (after 1 s).  Snapshots every 0.2 s plus
-# t = 0, 2.9, 5.8, 9.0 s go to `build/casestudy/slide.h5` with an XDMF sidecar
+# At the slide-run density, undamped, FLIP, Δt = 0.002 s, until the sliding motion
+# stops or at most 12 s.  **Stop criterion:** the clay's sliding kinetic energy
+# (½ Σ m u², u the mean velocity of each clay point over the last 0.5 s) below 1 % of
+# its peak, after 1 s; the particle kinetic energy itself keeps a floor of elastic
+# ringing and FLIP noise (`slide.py`).  Snapshots every 0.5 s plus t = 0, 2.9, 5.8,
+# 9.0 s and the last state go to `build/casestudy/slide.h5` with an XDMF sidecar
 # (ParaView); the energy history (every 10 steps) to `/history` in the same file.
 
 # %%
-P = replace(P, clay_density=RHO)
+P = replace(P, clay_density=RHO_RUN)
 H5 = os.path.join(OUT, "slide.h5")
+c = time.process_time()
 res = L.run(st, P, output=H5)
+CPU["slide"] = time.process_time() - c
 WALL["slide (stepping)"] = res.wall - res.wall_output
 WALL["slide (HDF5 output)"] = res.wall_output
 print(f"slide: {res.steps} steps to t = {res.steps * P.scene.dt:.2f} s, ended by {res.stopped}; "
@@ -180,6 +201,7 @@ print("XDMF:", pympm.io.xdmf_path(H5), os.path.exists(pympm.io.xdmf_path(H5)))
 # Sand dark, clay light; stripes of 10 m from the initial x show the mechanism.
 
 # %%
+M_TOE = float(geo.read_profile(geo.DATA / "pre_slide_profile.csv")[0, 0])
 SNAPS = sorted(res.snaps)
 stripes = geo.stripes(b0.pos0)
 sec = b0.section
@@ -253,20 +275,39 @@ print(f"points past the cut-off at the end: {int((s['cut'] > 0).sum())} of {sand
 # ### Kinetic energy: when does the slide stop?
 
 # %%
-fig, axs = plt.subplots(1, 2, figsize=(13, 3.8))
-axs[0].semilogy(h["t"], np.maximum(h["kinetic"], 1e-3))
+fig, axs = plt.subplots(1, 3, figsize=(16, 3.8))
+axs[0].semilogy(h["t"], np.maximum(h["kinetic"], 1e-3), label="particle kinetic (all)")
+axs[0].semilogy(h["t"], np.maximum(h["slide_kinetic"], 1e-3), label="clay sliding kinetic (0.5 s)")
+axs[0].axhline(P.stop_ratio * np.nanmax(h["slide_kinetic"]), color="k", lw=0.6, ls="--",
+               label="stop level")
 axs[0].set_xlabel("t [s]")
 axs[0].set_ylabel("kinetic energy [J/m]")
+axs[0].legend(fontsize=8)
 axs[1].plot(h["t"], h["disp_clay"], label="largest clay displacement")
 axs[1].plot(h["t"], h["disp_max"], "--", label="largest displacement (all)")
 axs[1].set_xlabel("t [s]")
 axs[1].set_ylabel("[m]")
 axs[1].legend()
+axs[2].plot(h["t"], h["clay_front"])
+axs[2].axhspan(70, 90, color="orange", alpha=0.15, label="paper: clay at rest, x = 70–90 m")
+axs[2].set_xlabel("t [s]")
+axs[2].set_ylabel("clay front, 1st percentile of x [m]")
+axs[2].legend(fontsize=8)
 fig.tight_layout()
 k = np.argmax(h["kinetic"])
-print(f"kinetic energy peak {h['kinetic'][k]:.3g} J/m at t = {h['t'][k]:.2f} s; at the end "
-      f"{h['kinetic'][-1]:.3g} J/m ({h['kinetic'][-1] / h['kinetic'][k]:.2e} of the peak); "
-      f"stop criterion (< {P.stop_ratio:g} x peak) {'met' if res.stopped == 'kinetic' else 'not met'}")
+ks = np.nanargmax(h["slide_kinetic"])
+print(f"particle kinetic energy peak {h['kinetic'][k]:.3g} J/m at t = {h['t'][k]:.2f} s; at the end "
+      f"{h['kinetic'][-1] / h['kinetic'][k]:.2e} of the peak")
+print(f"clay sliding kinetic energy peak {h['slide_kinetic'][ks]:.3g} J/m at t = {h['t'][ks]:.2f} s; "
+      f"at the end {h['slide_kinetic'][-1] / h['slide_kinetic'][ks]:.2e} of the peak; stop criterion "
+      f"(< {P.stop_ratio:g} x peak) {'met at t = %.2f s' % h['t'][-1] if res.stopped == 'kinetic' else 'not met'}")
+for tt in (2.9, 5.8, 9.0):
+    j = int(np.argmin(abs(h["t"] - tt)))
+    if abs(h["t"][j] - tt) < 0.05:
+        print(f"  t = {tt:.1f} s: clay front {h['clay_front'][j]:.1f} m, sliding kinetic "
+              f"{h['slide_kinetic'][j] / h['slide_kinetic'][ks]:.2f} of the peak")
+tb = h["t"][np.argmax(h["clay_front"] < M_TOE)] if (h["clay_front"] < M_TOE).any() else float("nan")
+print(f"clay front passes the toe (x = {M_TOE:g} m) at t = {tb:.2f} s")
 
 # %% [markdown]
 # ## 4. The final ground surface against the profiles
@@ -309,8 +350,7 @@ for name, *v in rows:
     print(f"{name:36s} " + " ".join(f"{x:10.2f}" for x in v))
 print(f"\nclay front (seaward-most clay): min x {M['clay_front_initial_min']:.1f} -> "
       f"{M['clay_front_min']:.1f} m, 1st percentile {M['clay_front_initial_p1']:.1f} -> "
-      f"{M['clay_front_p1']:.1f} m (paper: clay at rest between x = 70 and 90 m; the "
-      f"reconstructed clay starts on the face, inland of x = 110 m)")
+      f"{M['clay_front_p1']:.1f} m (paper: clay at rest between x = 70 and 90 m)")
 print(f"clay upper end (inland-most clay): x {M['clay_back_initial']:.1f} -> {M['clay_back']:.1f} m")
 print(f"clay on the surface over x = {fmt(M['clay_surface_range'], 1)} m")
 print(f"RMS vertical misfit vs the post-slide reconstruction ({M['rms_stations']} stations): "
@@ -322,7 +362,7 @@ print(f"area balance: run {100 * M['area_change']:+.2f} % (surface area end vs t
       f"particle mass {100 * M['mass_change']:+.2g} %")
 
 # %% [markdown]
-# ## 5. Sensitivity (one at a time, 9 s runs without output)
+# ## 5. Sensitivity (one at a time, runs to the stop criterion or 12 s, without output)
 #
 # Clay density, interface friction, the contact hierarchy, clay cohesion and the
 # interpolation, each changed alone from the default run; and a mesh check with the
@@ -338,8 +378,8 @@ def variant(label, **kw):
     return label, q
 
 
-VARIANTS = [variant(f"clay density {RHO + 1000:.0f}", clay_density=RHO + 1000),
-            variant("clay density 8000", clay_density=8000.0),
+VARIANTS = [variant(f"clay density {RHO:.0f} (trigger)", clay_density=RHO),
+            variant(f"clay density {RHO_RUN + 1000:.0f}", clay_density=RHO_RUN + 1000),
             variant("mu = 0.4", mu=0.4),
             variant("mu = 0.8", mu=0.8),
             variant("clay master", order=(geo.CLAY, geo.SAND)),
@@ -348,7 +388,7 @@ VARIANTS = [variant(f"clay density {RHO + 1000:.0f}", clay_density=RHO + 1000),
             variant("interp mpm", scene={"interp": "mpm"}),
             variant("interp gauss2", scene={"interp": "gauss2"})]
 if QUICK:
-    VARIANTS = VARIANTS[1:2]
+    VARIANTS = VARIANTS[:1]
 w = time.perf_counter()
 SENS = [("default", P, res, ev)]
 for label, q in VARIANTS:
@@ -369,13 +409,14 @@ if not QUICK:
     print(f"cells halved: {stf.built.sim.n} points, settle {stf.steps} steps, run {rf.wall:.1f} s, "
           f"{rf.stopped}")
 
-print(f"\n{'variant':22s} {'runout':>7s} {'crest':>7s} {'clay x1%':>8s} {'d_clay':>7s} {'RMS':>6s} "
-      f"{'cut':>5s} {'end':>8s}")
+print(f"\n{'variant':26s} {'runout':>7s} {'crest':>7s} {'clay x1%':>8s} {'d_clay':>7s} {'RMS':>6s} "
+      f"{'area%':>6s} {'cut':>5s} {'end':>8s} {'t_end':>6s}")
 for label, q, r, e in SENS:
     m = e["metrics"]
-    print(f"{label:22s} {m['runout']:7.2f} {m['crest_retreat']:7.2f} {m['clay_front_p1']:8.1f} "
+    print(f"{label:26s} {m['runout']:7.2f} {m['crest_retreat']:7.2f} {m['clay_front_p1']:8.1f} "
           f"{r.history['disp_clay'][-1]:7.2f} {m['rms_run_vs_survey']:6.2f} "
-          f"{r.history['n_cut'][-1]:5d} {r.stopped if not r.failure else 'FAILED':>8s}")
+          f"{100 * m['area_change']:+6.2f} {r.history['n_cut'][-1]:5d} "
+          f"{r.stopped if not r.failure else 'FAILED':>8s} {r.history['t'][-1]:6.2f}")
     if r.failure:
         print("   ", r.failure)
 
@@ -397,37 +438,79 @@ fig.tight_layout()
 # %% [markdown]
 # ## 6. Against the paper's Section 3.3 narrative
 #
+# The quantities the narrative below refers to, from the default run's kept states
+# (t = 0, 2.9, 5.8, 9.0 s and the end): "plastic" is equivalent plastic strain
+# above 0.1; the sand "under the face" is the sand that started at x = 100–150 m
+# above sea level; "the beach" is the sand that started seaward of x = 92 m; "the
+# upper slope" the sand that started at x = 130–150 m.
+
+# %%
+s0 = res.snaps[min(res.snaps)]
+clay0 = b0.material == geo.CLAY
+x0, z0 = s0["pos"][:, 0], s0["pos"][:, 1]
+face = (~clay0) & (x0 > 100) & (x0 < 150) & (z0 > 0)
+for t in sorted(res.snaps)[1:]:
+    s = res.snaps[t]
+    d = np.hypot(*(s["pos"] - s0["pos"]).T)
+    pl = s["eps_p"] > 0.1
+    print(f"t = {t:4.2f} s: clay displacement median {np.median(d[clay0]):5.1f} m, sand under the "
+          f"face {np.median(d[face]):4.2f} m | plastic: clay {int((pl & clay0).sum())} of "
+          f"{int(clay0.sum())}, sand {int((pl & ~clay0).sum())} of {int((~clay0).sum())} "
+          f"(beach {int((pl & ~clay0 & (x0 < 92)).sum())}, upper slope "
+          f"{int((pl & ~clay0 & (x0 > 130) & (x0 < 150)).sum())})")
+
+# %% [markdown]
 # Point by point, as seen in the full-resolution default run (figures and numbers
-# above; `casestudy/README.md` records them).  The geometry is the *revised*
-# reconstruction (`data/README.md`, "Revision"): a clay body on the upper face
-# resting on a bi-planar clay–sand interface (28° below the face, 60° at the back)
-# that daylights on the face at x = 110 m, with no keel under the beach.
+# above; `casestudy/README.md` records them).  The geometry is the *second
+# revision* of the reconstruction (`data/README.md`): a clay body over the whole
+# face on a tri-linear clay–sand interface (8° under the sand apron, 24° under the
+# face, 60° at the back) cropping out on the apron at x = 93 m.  The slide runs at
+# the density found by the runout bisection (4 466 kg/m³, 2.35 × the paper's ρ0);
+# the smallest density that starts the slide by the one-cell criterion is
+# 2 615 kg/m³ (1.38 ×).
 #
-# 1. *Slip starts at the interface* — **partly.** By 2.9 s the sand under the
-#    interface has yielded along most of it (equivalent plastic strain above 0.1 at
-#    x ≈ 100–160 m), and the clay yields mainly at x ≈ 130–150 m, around the kink of
-#    the interface at x = 140 m where it must shear to move.  The paper calls the
-#    plastic deformation of the sand "of little importance" at 2.9 s; here it is not.
-# 2. *The clay slides down over the sand* — **partly.** At the trigger density the
-#    clay moves along the interface and out over the lower face, but a few metres in
-#    9 s, not down to the beach.  Higher densities move it further (sensitivity
-#    table).
-# 3. *Sand at the beach deforms plastically and stops the slide* — **not reached at
-#    the trigger density**: the clay does not get to the beach within 9 s, and the
-#    motion has not stopped at 9 s (kinetic energy above the stop criterion).
-# 4. *Plastic zone in the sand at the upper slope (x = 130–150 m)* — **present,
-#    but not confined there**: the sand yields under the whole interface (x ≈ 100–160 m),
-#    most at x ≈ 140–150 m below the 60° back left exposed by the clay.
-# 5. *Clay at rest between x = 70 and 90 m* — **now a test, not met at the trigger
-#    density**: the clay starts inland of x = 110 m, and its front is printed above
-#    against 70–90 m.
+# 1. *Slip starts at the interface* — **yes.** At 2.9 s the clay has moved 8.0 m
+#    (median) while the sand under the face has moved 0.33 m: the clay slips on the
+#    sand.  Only 127 of the 10 136 sand points are plastic at 2.9 s (half of them
+#    starting inland of x = 148 m, at the 60° back), so the sand's plastic
+#    deformation is of little importance then, as in the paper.  The clay, however, yields through most of
+#    its body (554 of 820 points plastic at 2.9 s), more than the paper's "some
+#    plastic deformations taking place in the clay".
+# 2. *The clay slides down over the sand* — **yes**: its front (1st percentile)
+#    moves from 100.1 m to 98.8 m by 2.9 s and passes the toe of the slope
+#    (x = 90 m) at 5.8 s (the runout bisection's criterion, so this is by
+#    construction of the density, not a result).
+# 3. *Sand at the beach deforms plastically and helps stop the slide* — **yes**:
+#    plastic beach sand grows from 4 points at 2.9 s to 61 at 5.8 s and 187 at
+#    9.0 s, while the clay decelerates on the beach (sliding kinetic energy 85 % of
+#    its peak at 5.8 s, 9 % at 9.0 s).  The relative weight of the beach sand's
+#    normal forces and the basal friction in stopping it was not separated.
+# 4. *Plastic zone in the sand at the upper slope (x = 130–150 m), between 5.8 and
+#    9.0 s* — **yes, but not only then**: 39 plastic sand points there at 2.9 s,
+#    124 at 5.8 s, 146 at 9.0 s, under the 60° back left exposed by the clay; the
+#    crest metric retreats 21 m because the scarp at the clay's back (and that sand) moved, against
+#    7.3 m in the post-slide reconstruction.
+# 5. *Clay at rest between x = 70 and 90 m, after about 9 s* — **the position
+#    yes, the time 0.8 s later**: the stop criterion (sliding kinetic energy below
+#    1 % of its peak) is met at 9.80 s, not within 9 s; at 9.0 s the front is at
+#    78.5 m and still moving slowly (9 % of the peak sliding energy).  At rest the
+#    front is at 77.9 m (1st percentile; seaward-most clay point 73.8 m), the toe of
+#    the deposit runs out 27.8 m, the RMS misfit to the post-slide reconstruction is
+#    2.34 m (the pre-slide profile: 4.94 m) and the area below the surface is
+#    2.0 % larger than at t = 0 (dilation, and 321 sand points past the cut-off).
+#    The "newly formed interface with an inclination opposite to the original
+#    slope" was not checked.
 #
-# What differs and why: the reconstruction is marginal by construction (the paper's
-# trigger, a heavier clay, needs a clay body close to failure), so at the natural
-# density it already yields and moves by about 2 m before coming to rest, the onset
-# is gradual, and the result near the trigger is sensitive to everything (density,
-# μ, cohesion, hierarchy, mesh).  The paper gives neither its layer geometry nor its
-# trigger density.
+# What differs and why: the density that brings the clay to the beach is 2.35 × the
+# natural one, far more than the paper's "the clay became heavier" with rain
+# suggests; the paper does not give its trigger density.  The clay's
+# 100 kPa undrained cohesion holds this reconstruction's body up to 2 615 kg/m³,
+# and between 2 615 and 4 466 kg/m³ the slide starts but stops on the apron: with
+# μ = 0.6 (31°) on a mostly flatter interface, the clay's runout is set by how
+# much heavier it is.  The reconstruction's interface was chosen among a few
+# variants (data/README.md) on its behaviour at 1900 kg/m³ and its size, not on the
+# final position; the slide density was chosen by a criterion that uses the
+# paper's 5.8 s; the final position, stop time, runout and misfit are results.
 
 # %% [markdown]
 # ## Run time
@@ -437,4 +520,9 @@ WALL["total (this notebook)"] = time.perf_counter() - T_START
 for k, v in WALL.items():
     print(f"{k:32s} {v:7.1f} s")
 print(f"default case (initial stress + slide incl. output): "
-      f"{WALL['initial stress'] + res.wall:.1f} s on {P.scene.threads or 'default'} thread(s)")
+      f"{WALL['initial stress'] + res.wall:.1f} s on {P.scene.threads or 'default'} thread(s): "
+      f"initial stress {WALL['initial stress']:.1f} s, slide stepping {WALL['slide (stepping)']:.1f} s, "
+      f"HDF5 output {WALL['slide (HDF5 output)']:.1f} s; CPU time of this process "
+      f"{CPU['initial stress'] + CPU['slide']:.1f} s (initial stress {CPU['initial stress']:.1f} s, "
+      f"slide {CPU['slide']:.1f} s)")
+print(f"load average at the end: {os.getloadavg()[0]:.2f} (1 min) on {os.cpu_count()} cores")
