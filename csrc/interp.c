@@ -1,7 +1,11 @@
 /* Interpolation schemes: the stencil (nodes, weights N_ip and gradients
- * dN_ip/dx) of one particle.  Every scheme fills K entries per particle;
- * entries of one node are not merged, so the integrator never needs to know
- * which scheme made them.  A new scheme adds a case here only. */
+ * dN_ip/dx) of one particle, as K entries.  A scheme stores them either as
+ * tensor-product blocks (W x W nodes, N = Sx Sy: MPM one 2 x 2 block, uGIMP
+ * one 3 x 3, Gauss one 2 x 2 block per point) or as general entries (node,
+ * N, dN/dx, dN/dy each; for schemes that do not factor, such as an exact
+ * integration over the deformed domain).  Entries of one node are not
+ * merged, so the integrator never needs to know which scheme made them.  A
+ * new scheme adds a case here (mpm_interp_setup, mpm_interp_fill) only. */
 #include "interp.h"
 
 #include <gsl/gsl_integration.h>
