@@ -102,9 +102,10 @@ void mpm_p2g_internal_force(mpm_sim *s)
 
 /* USF: velocity gradient from the nodal velocities, constitutive update,
  * then the forces of the new stress, for a batch of particles of one tile
- * (perm[q0 .. q1)), one step at a time: each loop is a run of independent
- * particles that the processor overlaps, where one particle's gather,
- * update and scatter in a row form one long chain of dependent steps. */
+ * (perm[q0 .. q1)), one step at a time.  Each loop runs over independent
+ * particles; the update, kept apart from the gather and the scatter, is
+ * ready to be vectorised across particles (on its own the split measured
+ * within noise: docs/DEVELOPMENT.md). */
 MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
                       mpm_fault *fault, const int W, const int K)
 {
