@@ -109,18 +109,33 @@ void mpm_p2g_internal_force(mpm_sim *s)
 MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
                       mpm_fault *fault, const int W, const int K)
 {
-    double L[MPM_BATCH][4], J[MPM_BATCH];
+    double L[4][MPM_BATCH], J[MPM_BATCH];
     const int64_t *restrict perm = s->perm;
     const int nq = (int)(q1 - q0);
     for (int i = 0; i < nq; i++) {
         const int64_t p = perm[q0 + i];
-        mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, L[i], W, K);
+        double l[4];
+        mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, l, W, K);
+        for (int c = 0; c < 4; c++) L[c][i] = l[c];
     }
-    for (int i = 0; i < nq; i++) {
-        const int64_t p = perm[q0 + i];
-        J[i] = 0.0;
-        const int st = mpm_constitutive(s, p, L[i], &J[i]);
-        if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
+    /* consecutive particles of one elastic material (the stable tile sort
+     * keeps particles sorted at build in runs): the vectorised update */
+    const int64_t p0 = perm[q0];
+    const int32_t *restrict mat = s->p.material + p0;
+    int one = perm[q1 - 1] - p0 == nq - 1 && s->mat[mat[0]].kind == MPM_MAT_ELASTIC;
+    for (int i = 1; one && i < nq; i++) one = mat[i] == mat[0];
+    if (one) {
+        int code = MPM_OK;
+        const int i = mpm_elastic_run(s, p0, nq, &s->mat[mat[0]], L, J, &code);
+        if (i >= 0) mpm_fault_merge(fault, (mpm_fault){p0 + i, code});
+    } else {
+        for (int i = 0; i < nq; i++) {
+            const int64_t p = perm[q0 + i];
+            const double l[4] = {L[0][i], L[1][i], L[2][i], L[3][i]};
+            J[i] = 0.0;
+            const int st = mpm_constitutive(s, p, l, &J[i]);
+            if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
+        }
     }
     for (int i = 0; i < nq; i++) {
         const int64_t p = perm[q0 + i];

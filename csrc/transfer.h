@@ -334,6 +334,63 @@ MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4], double
     return MPM_OK;
 }
 
+/* The elastic case of mpm_constitutive for the nq consecutive particles
+ * p0 .. p0 + nq - 1, all of material m (linear elastic), vectorised across
+ * the particles; L holds their velocity gradients by component (L[c][i]).
+ * The same operations as mpm_constitutive (no contraction to FMA under
+ * -std=c99), so the results are the same bit for bit.  Jn[i] = det F.
+ * Returns the first failing i (its status in *code), or -1. */
+MPM_INLINE int mpm_elastic_run(mpm_sim *s, int64_t p0, int nq, const mpm_material *m,
+                               double L[4][MPM_BATCH], double *Jn, int *code)
+{
+    const int64_t n = s->p.n;
+    double *restrict F0 = s->p.F + p0, *restrict F1 = F0 + n, *restrict F2 = F0 + 2 * n,
+                     *restrict F3 = F0 + 3 * n;
+    double *restrict S0 = s->p.stress + p0, *restrict S1 = S0 + n, *restrict S2 = S0 + 2 * n,
+                     *restrict S3 = S0 + 3 * n;
+    const double *restrict L0 = L[0], *restrict L1 = L[1], *restrict L2 = L[2],
+                           *restrict L3 = L[3];
+    const double dt = s->dt, lam = m->lam, g2 = 2.0 * m->G;
+    unsigned char bad[MPM_BATCH];
+    _Pragma("omp simd")
+    for (int i = 0; i < nq; i++) {
+        const double d11 = 1.0 + dt * L0[i], d12 = dt * L1[i], d21 = dt * L2[i];
+        const double d22 = 1.0 + dt * L3[i];
+        const double f11 = F0[i], f12 = F1[i], f21 = F2[i], f22 = F3[i];
+        const double g11 = d11 * f11 + d12 * f21, g12 = d11 * f12 + d12 * f22;
+        const double g21 = d21 * f11 + d22 * f21, g22 = d21 * f12 + d22 * f22;
+        const double J = g11 * g22 - g12 * g21;
+        const double de0 = dt * L0[i], de1 = dt * L3[i], de3 = 0.5 * dt * (L1[i] + L2[i]);
+        const double lt = lam * (de0 + de1);
+        const double t0 = S0[i] + (lt + g2 * de0), t1 = S1[i] + (lt + g2 * de1);
+        const double t2 = S2[i] + lt, t3 = S3[i] + g2 * de3;
+        const double dJ = d11 * d22 - d12 * d21;
+        const double inv = 1.0 / dJ;
+        const double a11 = d11 * t0 + d12 * t3, a12 = d11 * t3 + d12 * t1;
+        const double a21 = d21 * t0 + d22 * t3, a22 = d21 * t3 + d22 * t1;
+        const double sxx = (a11 * d11 + a12 * d12) * inv;
+        const double syy = (a21 * d21 + a22 * d22) * inv;
+        const double sxy = (a11 * d21 + a12 * d22) * inv;
+        const int okF = J > 0.0, ok = okF && mpm_finite4(sxx, syy, sxy, t2);
+        bad[i] = (unsigned char)!ok;
+        Jn[i] = J;
+        F0[i] = okF ? g11 : f11;
+        F1[i] = okF ? g12 : f12;
+        F2[i] = okF ? g21 : f21;
+        F3[i] = okF ? g22 : f22;
+        S0[i] = ok ? sxx : S0[i];
+        S1[i] = ok ? syy : S1[i];
+        S2[i] = ok ? t2 : S2[i];
+        S3[i] = ok ? sxy : S3[i];
+    }
+    for (int i = 0; i < nq; i++)
+        if (bad[i]) {
+            *code = !(Jn[i] > 0.0) && isfinite(Jn[i]) ? MPM_EJACOBIAN : MPM_ENONFINITE;
+            return i;
+        }
+    return -1;
+}
+
 /* Home tile and stencil of particle p at its current position and F.
  * Returns 0, or 1 if it (or its stencil) left the grid.  *moved is set when
  * the particle changed tile; r[] collects the reach (schemes whose reach
