@@ -436,6 +436,47 @@ ax.set_title("final surfaces, one-at-a-time variants")
 fig.tight_layout()
 
 # %% [markdown]
+# One figure per parameter: the final surfaces of its variants beside the
+# default run, and the runout of the toe and the clay front against the
+# parameter's value (the default is the middle point).
+
+# %%
+GROUPS = [("clay density [kg/m³]", "clay density", lambda q: q.clay_density),
+          ("interface friction μ", "mu = ", lambda q: q.mu),
+          ("clay cohesion [kPa]", "clay c", lambda q: q.scene.clay_c / 1e3),
+          ("interpolation", "interp", lambda q: q.scene.interp)]
+for title, prefix, value in GROUPS:
+    rows = [SENS[0]] + [v for v in SENS[1:] if v[0].startswith(prefix)]
+    if len(rows) < 2:
+        continue
+    rows.sort(key=lambda v: (str(value(v[1])) if isinstance(value(v[1]), str) else value(v[1])))
+    fig, axs = plt.subplots(1, 2, figsize=(14, 3.8), gridspec_kw={"width_ratios": [2.2, 1]})
+    ax = axs[0]
+    ax.plot(sec.surface[:, 0], sec.surface[:, 1], "k-", lw=1, label="pre-slide (reconstruction)")
+    ax.plot(sec.survey[:, 0], sec.survey[:, 1], "r--", lw=1.2, label="post-slide RECONSTRUCTION")
+    for label, q, r, e in rows:
+        ax.plot(e["surface"][:, 0], e["surface"][:, 1], lw=1.6 if label == "default" else 0.9,
+                label=f"{value(q)}" + (" (default)" if label == "default" else ""))
+    ax.set_xlim(40, 200)
+    ax.set_ylim(-10, 48)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m a.s.l.]")
+    ax.legend(fontsize=7, loc="upper left", title=title, title_fontsize=8)
+    vals = [value(q) for _, q, _, _ in rows]
+    xs = range(len(vals)) if isinstance(vals[0], str) else vals
+    axs[1].plot(xs, [e["metrics"]["runout"] for *_, e in rows], "o-", label="runout of the toe [m]")
+    axs[1].plot(xs, [e["metrics"]["clay_front_p1"] for *_, e in rows], "s-",
+                label="clay front, 1st percentile x [m]")
+    axs[1].axhspan(70, 90, color="orange", alpha=0.15, label="paper: clay at rest, x = 70–90 m")
+    if isinstance(vals[0], str):
+        axs[1].set_xticks(list(xs))
+        axs[1].set_xticklabels(vals)
+    axs[1].set_xlabel(title)
+    axs[1].legend(fontsize=7)
+    fig.suptitle(f"sensitivity to {title}", fontsize=10)
+    fig.tight_layout()
+
+# %% [markdown]
 # ## 6. Against the paper's Section 3.3 narrative
 #
 # The quantities the narrative below refers to, from the default run's kept states
