@@ -26,7 +26,7 @@ import itertools
 import math
 
 import pympm
-from verification.cases import bar, column, footing, incline
+from verification.cases import bar, column, disks, footing, incline
 
 from . import Timer, cheapest, load, pareto_front
 
@@ -87,6 +87,33 @@ def _footing_measure(r):
     return r.n_particles, r.steps, footing.error(r), r.failure
 
 
+# The disk collision's contact variants: the velocity test alone (the
+# paper's criterion, the case's default), with the displacement test of one
+# cell, and one shared nodal field (no contact).
+DISK_VARIANTS = {"gap0": dict(contact=True, gap=0.0), "gap1": dict(contact=True, gap=1.0),
+                 "1field": dict(contact=False)}
+DISK_EVERY = 100             # history samples every 100 steps (35 per run)
+
+
+def _disks_params(res, ppc, interp, scheme, pic, variant="gap0"):
+    return replace(disks.Params(), h=res, ppc=ppc, interp=interp, scheme=scheme, pic=pic,
+                   every=DISK_EVERY, snapshots=(), raise_errors=True,
+                   **DISK_VARIANTS[variant])
+
+
+def _disks_measure(r):
+    """Error: |1 - E_end / E_0| of kinetic + strain energy (an elastic
+    collision conserves it, REFERENCES.md section 1); the rebound ratio
+    (1 for rigid disks) and the dip of the total energy during the
+    collision beside it."""
+    steps = int(round(r.t[-1] / r.params.dt))
+    extra = {"rebound": disks.rebound_ratio(r), "energy_loss": disks.energy_loss(r),
+             "energy_dip": disks.energy_dip(r),
+             "rebound_error": abs(1.0 - disks.rebound_ratio(r)),
+             "separated": math.isfinite(disks.separation_time(r))}
+    return r.n, steps, abs(disks.energy_loss(r)), r.failure, extra
+
+
 CASES = {
     # name: (module, params, measure, resolution label, what the error is)
     "bar": (bar, _bar_params, _bar_measure, "nx",
@@ -97,6 +124,8 @@ CASES = {
                 "relative error of the block's slide after 0.5 s"),
     "footing": (footing, _footing_params, _footing_measure, "n",
                 "relative error of the limit load against (2 + pi) c"),
+    "disks": (disks, _disks_params, _disks_measure, "h",
+              "|1 - E_end / E_0| of kinetic + strain energy (elastic: 0)"),
 }
 
 # The configuration grids: list of (resolutions, ppcs, interps, schemes).
@@ -109,52 +138,82 @@ GRIDS = {
                  [("usf", 0.0), ("musl", 0.0)])],
     "footing": [((4, 8), (2,), ("mpm", "ugimp", "gauss1", "gauss2"),
                  [("usf", 0.0), ("musl", 0.0)])],
+    # gauss1 is MPM bit for bit; h = 0.00625 only with the displacement test
+    # (every run without it fails from h = 0.025 on)
+    "disks": [((0.05, 0.025, 0.0125), (2,), ("mpm", "ugimp", "gauss2"), _schemes(pic=False),
+               ("gap0", "gap1")),
+              ((0.00625,), (2,), ("ugimp", "gauss2"), _schemes(pic=False)[:1], ("gap1",)),
+              ((0.05, 0.025), (2,), ("mpm", "ugimp"), _schemes(pic=False)[:1], ("1field",))],
 }
 QUICK_GRIDS = {
     "bar": [((8, 16), (2,), ("mpm", "ugimp", "gauss2"), [("usf", 0.0), ("musl", 0.0)])],
     "column": [((16,), (2,), ("ugimp",), [("usf", 0.0)])],
     "incline": [],
     "footing": [],
+    "disks": [((0.05,), (2,), ("ugimp",), [("usf", 0.0)], ("gap0", "gap1"))],
 }
 
 
 def configurations(case, quick=False):
-    """The (res, ppc, interp, scheme, pic) tuples of ``case``'s sweep."""
+    """The (res, ppc, interp, scheme, pic, variant) tuples of ``case``'s sweep
+    (``variant`` is "" except for the disks' contact variants)."""
     grids = (QUICK_GRIDS if quick else GRIDS)[case]
     out = []
-    for ress, ppcs, interps, schemes in grids:
-        for res, ppc, interp, (scheme, pic) in itertools.product(ress, ppcs, interps, schemes):
-            out.append((res, ppc, interp, scheme, pic))
+    for g in grids:
+        ress, ppcs, interps, schemes = g[:4]
+        variants = g[4] if len(g) > 4 else ("",)
+        for res, ppc, interp, (scheme, pic), var in itertools.product(ress, ppcs, interps,
+                                                                        schemes, variants):
+            out.append((res, ppc, interp, scheme, pic, var))
     return out
 
 
-def run_one(case, res, ppc, interp, scheme, pic=0.0):
+def label(scheme, pic, variant=""):
+    """The scheme column of the tables: update scheme, PIC fraction, variant."""
+    return scheme_label(scheme, pic) + (f"/{variant}" if variant else "")
+
+
+def run_one(case, res, ppc, interp, scheme, pic=0.0, variant=""):
     """One run of ``case``: a record (dict) of the configuration, wall time [s],
-    particles, steps, particle-steps per second and error."""
+    particles, steps, particle-steps per second and error.
+
+    A pympm error (an unstable or failed run) gives a record with ``error``
+    None and ``failure`` naming the error class: never a result."""
     mod, params, measure, res_name, _ = CASES[case]
-    p = params(res, ppc, interp, scheme, pic)
+    p = params(res, ppc, interp, scheme, pic, variant) if variant else \
+        params(res, ppc, interp, scheme, pic)
     walls = []
     for _ in range(REPEATS):
         with Timer() as t:
             try:
                 r = mod.run(p)
-            except pympm.MpmError as exc:  # the bar and incline runs do not catch
+            except pympm.MpmError as exc:  # bar, incline and disks (raise_errors) do not catch
                 r = exc
         walls.append(t.seconds)
         if t.seconds >= REPEAT_BELOW or isinstance(r, Exception):
             break
+    extra = {}
     if isinstance(r, Exception):
         n, steps, err, fail = 0, getattr(r, "step", 0) or 0, math.inf, \
             f"{type(r).__name__}: {r}"[:300]
     else:
-        n, steps, err, fail = measure(r)
+        n, steps, err, fail, *more = measure(r)
+        extra = more[0] if more else {}
     wall = min(walls)
     err = float(err)
-    return {"case": case, "res_name": res_name, "res": res, "ppc": ppc, "interp": interp,
-            "scheme": scheme_label(scheme, pic), "pic": pic, "particles": int(n),
-            "steps": int(steps), "wall": wall, "repeats": len(walls),
-            "pups": n * steps / wall if wall > 0 else math.inf,
-            "error": err if math.isfinite(err) else None, "failure": fail}
+    rec = {"case": case, "res_name": res_name, "res": res, "ppc": ppc, "interp": interp,
+           "scheme": label(scheme, pic, variant), "pic": pic, "variant": variant,
+           "particles": int(n), "steps": int(steps), "wall": wall, "repeats": len(walls),
+           "pups": n * steps / wall if wall > 0 else math.inf,
+           "error": err if math.isfinite(err) else None, "failure": fail}
+    rec.update(extra)
+    return rec
+
+
+def usable(records):
+    """The records that are results: a finite error and no failure (a run
+    that failed, or a column that did not settle, is shown but never picked)."""
+    return [r for r in records if r["error"] is not None and not r["failure"]]
 
 
 def sweep(case, quick=False, log=None):
@@ -170,25 +229,38 @@ def sweep(case, quick=False, log=None):
     return recs
 
 
-def table(records, targets=TARGETS):
-    """The cheapest configuration per case for each target error: list of
-    rows {case, target, config..., wall, error} (``None`` config where no run
-    reached the target)."""
+def table(records, targets=TARGETS, y="error"):
+    """The cheapest configuration per case for each target error.
+
+    Returns
+    -------
+    list of dict
+        {case, target, reached, config..., wall, error}.  Where no run of the
+        sweep reached the target, ``reached`` is False and ``best_*`` give
+        the smallest error the sweep did reach, its configuration and wall
+        time.  Only :func:`usable` records count.
+    """
+    keys = ("res_name", "res", "ppc", "interp", "scheme", "wall", "error", "particles", "steps")
     rows = []
     for case in sorted({r["case"] for r in records}):
-        recs = [r for r in records if r["case"] == case]
-        for tgt, r in cheapest(recs, targets):
-            row = {"case": case, "target": tgt}
+        recs = [r for r in usable([r for r in records if r["case"] == case])
+                if r.get(y) is not None]
+        best = min(recs, key=lambda r: r[y]) if recs else None
+        for tgt, r in cheapest(recs, targets, y=y):
+            row = {"case": case, "target": tgt, "reached": r is not None, "runs": len(recs)}
             if r is not None:
-                row.update({k: r[k] for k in ("res_name", "res", "ppc", "interp", "scheme",
-                                              "wall", "error", "particles", "steps")})
+                row.update({k: r[k] for k in keys})
+                row["error"] = r[y]
+            elif best is not None:
+                row.update({"best_" + k: best[k] for k in keys})
+                row["best_error"] = best[y]
             rows.append(row)
     return rows
 
 
 def fronts(records):
-    """{case: Pareto front (records sorted by wall time)}."""
-    return {case: pareto_front([r for r in records if r["case"] == case])
+    """{case: Pareto front of the usable records (sorted by wall time)}."""
+    return {case: pareto_front(usable([r for r in records if r["case"] == case]))
             for case in sorted({r["case"] for r in records})}
 
 
@@ -200,9 +272,12 @@ def run_all(quick=False, cases=tuple(CASES), log=None):
             recs += sweep(case, quick, log)
         secs[case] = t.seconds
     return {"records": recs, "table": table(recs),
+            # the disks measured by their rebound instead: |1 - rebound ratio|
+            "table_rebound": table([r for r in recs if r["case"] == "disks"],
+                                   y="rebound_error"),
             "fronts": {c: [recs.index(r) for r in f] for c, f in fronts(recs).items()},
             "seconds": secs,
             "errors": {c: CASES[c][4] for c in cases},
             "grids": {c: [[list(g[0]), list(g[1]), list(g[2]),
-                           [scheme_label(*s) for s in g[3]]]
+                           [scheme_label(*s) for s in g[3]]] + ([list(g[4])] if len(g) > 4 else [])
                           for g in (QUICK_GRIDS if quick else GRIDS)[c]] for c in cases}}

@@ -192,8 +192,10 @@ def savings(n=100000, log=None, quick=False):
         census = bench.return_census(bench.bench_sim(min(n, 20000), "ugimp", threads=1,
                                                      material=mat), mat)
         add(f"elastic vs Mohr-Coulomb ({mat})",
-            "material kind elastic: the stress update is the elastic one only, no yield "
-            "test or return (materials.h: mpm_material_update)",
+            "material kind elastic (transfer.h: m->kind == MPM_MAT_ELASTIC): the trial "
+            "stress is the update, in registers; any other kind goes through "
+            "mpm_material_update (materials.h): the Mohr-Coulomb yield test at every "
+            "point and the return where it fails",
             "elastic", f"Mohr-Coulomb {mat}", res,
             note=f"{100 * census['returned']:.0f} % of the {mat} points return each step")
     # a tenth of the grid vs all of it
@@ -219,9 +221,12 @@ def savings(n=100000, log=None, quick=False):
         res = _pair(lambda: bench.bench_sim(n, "ugimp", threads=1),
                     lambda: bench.bench_sim(n, g, threads=1), st, reps)
         add(f"uGIMP vs {g}",
-            "uGIMP keeps the particle domain undeformed: analytic weights of 9 nodes and "
-            "a fixed stencil reach; the Gauss scheme integrates over the deformed domain "
-            f"with {4 * int(g[-1]) ** 2} entries and measures its reach every step",
+            "uGIMP keeps the particle domain undeformed (F not used): its 9 weights are a "
+            "tensor product of 3 + 3 analytic 1D weights with a fixed reach (interp.c: "
+            "d->tp = 3, reach_lo/hi = 2/3); the Gauss scheme integrates over the deformed "
+            f"domain with {4 * int(g[-1]) ** 2} stored entries and measures its reach every "
+            "step.  Chosen per scene (Scene(interp=...)): the code does not switch a point "
+            "to the analytic weights when it is undeformed",
             "ugimp", g, res, note=weights_note(g))
     return rows
 
@@ -263,9 +268,10 @@ def run_all(quick=False, log=None):
     with Timer() as t:
         out["savings"] = savings(n=3000 if quick else 100000, log=log, quick=quick)
     secs["savings"] = t.seconds
-    out["slopes"] = {i: loglog_slope(out["n_sweep"], i, th, nmin=1000 if quick else 10000)
-                     for i in sorted({r["interp"] for r in out["n_sweep"]})
-                     for th in (1,)}
+    out["slopes"] = {i: loglog_slope(out["n_sweep"], i, 1, nmin=1000 if quick else 10000)
+                     for i in sorted({r["interp"] for r in out["n_sweep"]})}
+    out["slopes_2"] = {i: loglog_slope(out["n_sweep"], i, 2, nmin=1000 if quick else 10000)
+                       for i in sorted({r["interp"] for r in out["n_sweep"]})}
     out["seconds"] = secs
     out["openmp"] = pympm.openmp()
     return out

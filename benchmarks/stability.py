@@ -139,19 +139,19 @@ def block_t_end():
     return TRANSITS * b["H"] / pympm.Elastic(b["E"], b["nu"], b["rho"]).wave_speed()
 
 
-def block_run(interp, ppc, courant, auto=False):
-    sim, c, h = block_sim(interp, ppc, courant, auto)
+def block_run(interp, ppc, courant, auto=False, scheme="usf"):
+    sim, c, h = block_sim(interp, ppc, courant, auto, scheme)
 
     dt_ref = courant * h / c
     rec = outcome(lambda: _run_to(sim, block_t_end(), None if auto else dt_ref, dt_ref))
     rec.update(case="block", interp=interp, ppc=ppc, courant=courant, auto=auto,
-               steps=sim.step, particles=sim.n, time=sim.time)
+               scheme=scheme, steps=sim.step, particles=sim.n, time=sim.time)
     return rec
 
 
-def bar_run(interp, ppc, courant, auto=False):
+def bar_run(interp, ppc, courant, auto=False, scheme="usf"):
     """The bar at Courant number ``courant`` on h (the case's own courant is on h / ppc)."""
-    p = replace(bar.Params(), interp=interp, ppc=ppc, courant=courant * ppc)
+    p = replace(bar.Params(), interp=interp, ppc=ppc, courant=courant * ppc, scheme=scheme)
     sc = bar.setup(p)
     if auto:
         sc.solver.update(dt="auto", courant=courant)
@@ -161,7 +161,7 @@ def bar_run(interp, ppc, courant, auto=False):
     dt_ref = bar.time_step(p)
     rec = outcome(lambda: _run_to(sim, t_end, None if auto else dt_ref, dt_ref))
     rec.update(case="bar", interp=interp, ppc=ppc, courant=courant, auto=auto,
-               steps=sim.step, particles=sim.n, time=sim.time)
+               scheme=scheme, steps=sim.step, particles=sim.n, time=sim.time)
     return rec
 
 
@@ -169,8 +169,9 @@ RUNNERS = {"block": block_run, "bar": bar_run}
 
 
 def courant_sweep(case="block", interps=INTERPS, ppcs=PPCS, courants=COURANTS, bisect=BISECT,
-                  log=None):
-    """Stability map of ``case`` over interpolation x ppc x Courant number.
+                  log=None, scheme="usf"):
+    """Stability map of ``case`` over interpolation x ppc x Courant number,
+    for one update scheme.
 
     The grid ``courants`` is run in full (the map); then ``bisect``
     bisections between the largest stable C below the first unstable one
@@ -188,15 +189,15 @@ def courant_sweep(case="block", interps=INTERPS, ppcs=PPCS, courants=COURANTS, b
         for ppc in ppcs:
             row = []
             for c in courants:
-                r = run(interp, ppc, c)
+                r = run(interp, ppc, c, scheme=scheme)
                 r["refine"] = False
                 row.append(r)
                 if log:
-                    log(f"{case} {interp} ppc={ppc} C={c}: {r['failure'] or 'stable'}")
+                    log(f"{case} {scheme} {interp} ppc={ppc} C={c}: {r['failure'] or 'stable'}")
             lo, hi = limits(row)
             for _ in range(bisect if hi is not None and lo is not None else 0):
                 mid = 0.5 * (lo + hi)
-                r = run(interp, ppc, mid)
+                r = run(interp, ppc, mid, scheme=scheme)
                 r["refine"] = True
                 row.append(r)
                 if r["stable"]:
@@ -219,12 +220,17 @@ def limits(records):
     return lo, None
 
 
+def _key(r):
+    return r["case"], r.get("scheme", "usf"), r["interp"], r["ppc"]
+
+
 def largest_stable(records):
-    """{(case, interp, ppc): (largest stable C, first unstable C, stable above it?)}."""
+    """{(case, scheme, interp, ppc): (largest stable C, first unstable C,
+    stable above it?)}."""
     out = {}
-    keys = sorted({(r["case"], r["interp"], r["ppc"]) for r in records if not r.get("auto")})
+    keys = sorted({_key(r) for r in records if not r.get("auto")})
     for k in keys:
-        row = [r for r in records if (r["case"], r["interp"], r["ppc"]) == k and not r.get("auto")]
+        row = [r for r in records if _key(r) == k and not r.get("auto")]
         lo, hi = limits(row)
         above = hi is not None and any(r["stable"] and r["courant"] > hi for r in row)
         out[k] = (lo, hi, above)
@@ -419,9 +425,28 @@ def run_all(quick=False, log=None):
     with Timer() as t:
         out["slide"] = [] if quick else _clean(slide_sweep(log=log))
     secs["slide"] = t.seconds
-    out["limits"] = [{"case": k[0], "interp": k[1], "ppc": k[2], "stable": v[0],
-                      "unstable": v[1], "stable_above": v[2]}
+    out["limits"] = [{"case": k[0], "scheme": k[1], "interp": k[2], "ppc": k[3],
+                      "stable": v[0], "unstable": v[1], "stable_above": v[2]}
                      for k, v in largest_stable(out["courant"]).items()]
+    out["per_scheme"] = per_scheme(out["limits"])
     out["seconds"] = secs
     out["load"] = load()
+    return out
+
+
+def per_scheme(limits):
+    """The largest stable Courant number per case, update scheme and
+    interpolation: the smallest over the points per cell swept (stable for
+    all of them), with the ppc that sets it and the value at each ppc.
+    ``stable`` None: unstable at the smallest C of the sweep; ``capped``:
+    no unstable C was found (the limit is at least the largest C swept)."""
+    out = []
+    for key in sorted({(r["case"], r["scheme"], r["interp"]) for r in limits}):
+        rows = [r for r in limits if (r["case"], r["scheme"], r["interp"]) == key]
+        vals = [r["stable"] if r["stable"] is not None else 0.0 for r in rows]
+        k = min(range(len(rows)), key=lambda i: vals[i])
+        out.append({"case": key[0], "scheme": key[1], "interp": key[2],
+                    "stable": rows[k]["stable"], "ppc": rows[k]["ppc"],
+                    "capped": all(r["unstable"] is None for r in rows),
+                    "by_ppc": {str(r["ppc"]): r["stable"] for r in rows}})
     return out

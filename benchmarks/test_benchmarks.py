@@ -62,13 +62,49 @@ def test_failed_run_is_recorded_not_raised():
     assert r["error"] is None and r["failure"].startswith("JacobianError")
 
 
+def test_disks_in_the_sweep():
+    out = accuracy.run_all(quick=True, cases=("disks",))
+    recs = out["records"]
+    assert {r["variant"] for r in recs} == {"gap0", "gap1"}
+    for r in recs:
+        assert not r["failure"] and r["steps"] == 3500 and r["particles"] == 416
+        # the error is the energy change the rebound and energy records measure
+        assert r["error"] == pytest.approx(abs(r["energy_loss"]), rel=0, abs=0)
+        assert 0 < r["error"] < 0.2 and 0.5 < r["rebound"] < 1.0 and r["separated"]
+    assert {t["target"] for t in out["table"]} == set(accuracy.TARGETS)
+    assert out["table_rebound"] and all(t["case"] == "disks" for t in out["table_rebound"])
+
+
+def test_disks_blow_up_is_a_failure_not_a_result():
+    # the velocity test alone at h = 0.025 with uGIMP: a particle leaves the
+    # grid at t = 2.2 s (docs/DEVELOPMENT.md, Contact)
+    r = accuracy.run_one("disks", 0.025, 2, "ugimp", "usf", 0.0, "gap0")
+    assert r["error"] is None and r["failure"].split(":")[0] in stability.UNSTABLE_NAMES
+    assert 1000 < r["steps"] < 3500
+    rows = accuracy.table([r])
+    assert all(not t["reached"] and "best_error" not in t for t in rows)
+    assert accuracy.fronts([r]) == {"disks": []}
+
+
+def test_table_says_when_a_target_is_not_reached():
+    recs = [{"case": "c", "res_name": "n", "res": n, "ppc": 2, "interp": "ugimp",
+             "scheme": "usf", "wall": w, "error": e, "particles": 1, "steps": 1, "failure": f}
+            for n, w, e, f in [(4, 1.0, 0.2, ""), (8, 2.0, 0.05, ""), (16, 3.0, 0.02, ""),
+                               (32, 0.5, 0.0001, "not settled")]]
+    rows = {t["target"]: t for t in accuracy.table(recs)}
+    assert rows[0.1]["reached"] and rows[0.1]["res"] == 8
+    # the unsettled run is not a result: 1 % and 0.1 % are not reached
+    assert not rows[0.01]["reached"] and rows[0.01]["best_error"] == 0.02
+    assert rows[0.01]["best_res"] == 16 and "wall" not in rows[0.001]
+
+
 def test_stability_search_finds_the_limit():
     recs = stability.courant_sweep("block", interps=("ugimp",), ppcs=(2,),
                                    courants=(0.5, 3.0), bisect=2)
     grid = [r for r in recs if not r["refine"]]
     assert [r["stable"] for r in grid] == [True, False]
     assert grid[1]["failure"] in stability.UNSTABLE_NAMES
-    lim = stability.largest_stable(recs)[("block", "ugimp", 2)]
+    lim = stability.largest_stable(recs)[("block", "usf", "ugimp", 2)]
     lo, hi, _ = lim
     assert 0.5 <= lo < hi <= 3.0
     # the bisection narrowed the bracket: two runs inside (0.5, 3.0)

@@ -17,7 +17,8 @@
 # each run.
 #
 # * **Run time against error**: the verification cases (vibrating bar,
-#   column under self-weight, block on an incline, strip footing) swept over
+#   column under self-weight, block on an incline, strip footing, disk
+#   collision) swept over
 #   resolution, points per cell, interpolation (MPM, uGIMP, Gauss n = 1..4)
 #   and update scheme (USF, USL, MUSL, USF with a PIC fraction).  The wall
 #   time is that of the whole `run(Params)` call.
@@ -87,7 +88,7 @@ if A:
             if P:
                 ax.scatter([r["wall"] for r in P], [r["error"] for r in P], s=14,
                            marker=markers[interp], label=interp, alpha=0.7)
-        front = pareto_front(R)
+        front = pareto_front(accuracy.usable(R))
         ax.plot([r["wall"] for r in front], [r["error"] for r in front], "k-", lw=1,
                 label="Pareto front")
         ax.set_xscale("log")
@@ -114,15 +115,65 @@ if A:
 # ### The cheapest configuration for a target error
 #
 # For each case and target error, the run of least wall time whose error is
-# at most the target ("-" where no run of the sweep reached it).
+# at most the target.  Where no run of the sweep reached a target, the row
+# says so and gives the smallest error the sweep did reach (its
+# configuration and wall time in brackets).  Failed runs, and columns that
+# did not settle, are never picked.
 
 # %%
+def target_rows(table):
+    rows = []
+    for t in table:
+        if t["reached"]:
+            rows.append({**t, "outcome": "reached"})
+        elif "best_error" in t:
+            rows.append({"case": t["case"], "target": t["target"], "outcome": "NOT reached",
+                         "res_name": t["best_res_name"], "res": t["best_res"],
+                         "ppc": t["best_ppc"], "interp": t["best_interp"],
+                         "scheme": t["best_scheme"], "wall": t["best_wall"],
+                         "error": t["best_error"], "best": True})
+        else:
+            rows.append({"case": t["case"], "target": t["target"], "outcome": "no usable run"})
+    return rows
+
+
+TARGET_COLS = [("case", "case"), ("target", "target"), ("outcome", "outcome"),
+               ("res_name", "res"), ("res", "value"), ("ppc", "ppc"), ("interp", "interp"),
+               ("scheme", "scheme"), ("wall", "wall [s]"), ("error", "error")]
+TARGET_FMT = {"wall": lambda v: f"{v:.3g}", "error": lambda v: f"{v:.3g}",
+              "target": lambda v: f"{100 * v:g} %"}
+
 if A:
-    md_table(A["table"], [("case", "case"), ("target", "target"), ("res_name", "res"),
-                          ("res", "value"), ("ppc", "ppc"), ("interp", "interp"),
-                          ("scheme", "scheme"), ("wall", "wall [s]"), ("error", "error")],
-             {"wall": lambda v: f"{v:.3g}", "error": lambda v: f"{v:.3g}",
-              "target": lambda v: f"{100 * v:g} %"})
+    md_table(target_rows(A["table"]), TARGET_COLS, TARGET_FMT)
+    print("\n(NOT reached: the configuration and wall time are those of the smallest error "
+          "the sweep reached)")
+    print("\nsweep time per case:", {c: round(s, 1) for c, s in A["seconds"].items()}, "s")
+
+# %% [markdown]
+# ### Disk collision
+#
+# The error above is the change of the total (kinetic + strain) energy over
+# the run, which an elastic collision conserves.  Its sign changes with h
+# and dt (the case measured -0.041 at dt = 2 ms and +0.031 at 0.5 ms for
+# uGIMP, h = 0.05), so a small value can be a cancellation; the rebound
+# ratio (1 for rigid disks: the disks separate with reversed momenta) and
+# the dip of the total energy during the contact are beside it.  Runs that
+# stop with a pympm error (the velocity test alone blows up at h <= 0.025
+# with uGIMP and gauss2) are listed as failed and never picked.
+
+# %%
+if A and any(r["case"] == "disks" for r in A["records"]):
+    R = [r for r in A["records"] if r["case"] == "disks"]
+    md_table(sorted(R, key=lambda r: (r["variant"], -r["res"], r["interp"], r["scheme"])),
+             [("res", "h"), ("interp", "interp"), ("scheme", "scheme"), ("particles", "N"),
+              ("wall", "wall [s]"), ("energy_loss", "1 - E_end/E_0"),
+              ("energy_dip", "energy dip"), ("rebound", "rebound"),
+              ("separated", "separated"), ("failure", "failure")],
+             {"wall": lambda v: f"{v:.3g}", "energy_loss": lambda v: f"{v:+.4f}",
+              "energy_dip": lambda v: f"{v:.3f}", "rebound": lambda v: f"{v:.3f}",
+              "failure": lambda v: v.split(":")[0] if v else ""})
+    print("\nThe cheapest configuration by the rebound error |1 - rebound ratio|:")
+    md_table(target_rows(A.get("table_rebound", [])), TARGET_COLS, TARGET_FMT)
 
 # %% [markdown]
 # ### Speed per interpolation
@@ -164,8 +215,8 @@ if S:
     cmap = matplotlib.colors.ListedColormap(["#4c9a2a", "#e8a33d", "#c0392b", "#6c3483",
                                              "#2e86c1", "#7f8c8d"])
     C = [r for r in S["courant"] if not r.get("refine")]
-    for case in sorted({r["case"] for r in C}):
-        R = [r for r in C if r["case"] == case]
+    for case, scheme in sorted({(r["case"], r.get("scheme", "usf")) for r in C}):
+        R = [r for r in C if r["case"] == case and r.get("scheme", "usf") == scheme]
         interps = [i for i in accuracy.INTERPS if any(r["interp"] == i for r in R)]
         cs = sorted({r["courant"] for r in R})
         ppcs = sorted({r["ppc"] for r in R})
@@ -186,7 +237,7 @@ if S:
                    for k, v in codes.items()]
         fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=7,
                    bbox_to_anchor=(0.5, -0.08))
-        fig.suptitle(f"stability map: {case}")
+        fig.suptitle(f"stability map: {case}, {scheme.upper()}")
         plt.show()
 
 # %% [markdown]
@@ -198,10 +249,22 @@ if S:
 
 # %%
 if S:
-    md_table(S["limits"], [("case", "case"), ("interp", "interp"), ("ppc", "ppc"),
+    md_table(S["limits"], [("case", "case"), ("scheme", "scheme"), ("interp", "interp"),
+                           ("ppc", "ppc"),
                            ("stable", "largest stable C"), ("unstable", "first unstable C"),
                            ("stable_above", "stable above")],
              {"stable": lambda v: f"{v:.3g}", "unstable": lambda v: f"{v:.3g}"})
+    if S.get("per_scheme"):
+        print("\nLargest stable C per scheme: the smallest over the points per cell swept "
+              "(the ppc that sets it; C at each ppc); '>=' where no C of the sweep was unstable")
+        rows = [{**r, "by": ", ".join(f"{k}: {'-' if v is None else f'{v:.3g}'}"
+                                      for k, v in r["by_ppc"].items()),
+                 "lim": ("-" if r["stable"] is None else
+                         (">= " if r["capped"] else "") + f"{r['stable']:.3g}")}
+                for r in S["per_scheme"]]
+        md_table(rows, [("case", "case"), ("scheme", "scheme"), ("interp", "interp"),
+                        ("lim", "largest stable C"), ("ppc", "set by ppc"),
+                        ("by", "by ppc")])
 
 # %% [markdown]
 # ### The automatic time step
@@ -300,8 +363,9 @@ if G:
         ax.set_ylabel(lab)
         ax.legend(fontsize=7)
     plt.show()
-    print("log-log slope of seconds per step against N (1 thread, N >= 10^4):",
-          {k: round(v, 3) for k, v in G["slopes"].items()})
+    print("log-log slope of seconds per step against N (N >= 10^4): 1 thread",
+          {k: round(v, 3) for k, v in G["slopes"].items()}, "; 2 threads",
+          {k: round(v, 3) for k, v in G.get("slopes_2", {}).items()})
     rows = []
     for r in R:
         if r["threads"] == 2:
@@ -311,11 +375,17 @@ if G:
                 rows.append({"interp": r["interp"], "N": r["particles"],
                              "pups1": one[0]["pups"], "pups2": r["pups"],
                              "speedup": r["pups"] / one[0]["pups"], "load": r["load"]})
-    print("\n2 threads against 1:")
-    md_table(rows, [("interp", "interp"), ("N", "N"), ("pups1", "pups 1 thr"),
+    for r in rows:
+        r["nodes"] = next(q["nodes"] for q in R if q["interp"] == r["interp"]
+                          and q["particles"] == r["N"])
+        r["per"] = r["nodes"] / r["N"]
+    print("\n2 threads against 1 (nodes: nodes of the active tiles):")
+    md_table(rows, [("interp", "interp"), ("N", "N"), ("nodes", "nodes"),
+                    ("per", "nodes / N"), ("pups1", "pups 1 thr"),
                     ("pups2", "pups 2 thr"), ("speedup", "speed-up"), ("load", "load")],
              {"pups1": lambda v: f"{v:.3g}", "pups2": lambda v: f"{v:.3g}",
-              "speedup": lambda v: f"{v:.2f}", "load": lambda v: f"{v:.2f}"})
+              "speedup": lambda v: f"{v:.2f}", "load": lambda v: f"{v:.2f}",
+              "per": lambda v: f"{v:.2f}"})
 
 # %% [markdown]
 # ### Cost model: particles plus touched nodes

@@ -79,6 +79,7 @@ class Params:
     every: int = 10                 # history sampling [steps]
     snapshots: tuple = (0.0, 1.0, 1.6, 2.0, 2.6, 3.5)  # particle snapshots [s]
     threads: int = 1                # OpenMP threads (the run is tiny) [-]
+    raise_errors: bool = False      # True: a pympm error propagates (False: Result.failure)
 
 
 # The default run is 3500 steps of 416 particles (well under a second):
@@ -260,6 +261,8 @@ def run(params=None):
     try:
         sim.run(int(round(p.t_end / p.dt)), every=p.every, callback=record)
     except pympm.MpmError as exc:
+        if p.raise_errors:
+            raise
         failure = str(exc)
     out = {k: np.array(v) for k, v in hist.items()}
     return Result(p, out["t"], out["kinetic"], out["strain"], out["momentum"], out["centre1"],
