@@ -11,15 +11,21 @@ the noise of the shared machine).
 
 The configuration grid per case (``GRIDS``) is cut to keep the full sweep
 within its share of the ``make bench`` budget: the cheap 1D bar gets the
-full product of resolution x points per cell x interpolation x scheme;
-the column, incline and footing (2D, settling or long loading runs) fewer
-resolutions, and the slow Gauss schemes and variants only where they can
-matter.  What is left out is listed in ``GRIDS`` and reported with the
-results.
+full product of resolution x points per cell x interpolation x scheme
+(except gauss3/gauss4 with 3 points per cell at the finest grid); the
+column, incline, footing and disks (2D, settling, long loading or contact
+runs) fewer resolutions, and the slow Gauss schemes and variants only where
+they can matter.  What is left out is listed in ``GRIDS`` and reported with
+the results.
 
 Schemes: USF, USL and MUSL with FLIP velocities, and USF with a PIC
 fraction (``PIC``) for the cases that take one (bar, footing).  The footing
 always runs with its own small PIC fraction (0.01, part of its set-up).
+The disk collision also sweeps its contact variant (``DISK_VARIANTS``).
+
+A run that stops with a pympm error is a record with ``failure`` set and
+no error; such records (and columns that did not settle) are never on a
+Pareto front or in a target table.
 """
 from dataclasses import replace
 import itertools
@@ -130,14 +136,23 @@ CASES = {
 
 # The configuration grids: list of (resolutions, ppcs, interps, schemes).
 GRIDS = {
-    "bar": [((8, 16, 32, 64, 128, 256), (1, 2, 3), INTERPS, _schemes())],
+    # gauss3/gauss4 with 3 points per cell at 256 cells: 75 s of the bar's
+    # 210 s (measured under load 3), dominated by the cheaper schemes
+    "bar": [((8, 16, 32, 64, 128), (1, 2, 3), INTERPS, _schemes()),
+            ((256,), (1, 2, 3), INTERPS[:4], _schemes()),
+            ((256,), (1, 2), INTERPS[4:], _schemes())],
     "column": [((16, 32, 64), (2,), INTERPS, _schemes(pic=False)),
                ((16, 32, 64), (1, 3), ("mpm", "ugimp", "gauss2"), _schemes(pic=False)[:1]),
                ((128,), (2,), ("mpm", "ugimp", "gauss1"), _schemes(pic=False)[:1])],
-    "incline": [((0.05, 0.025), (2,), ("mpm", "ugimp", "gauss1", "gauss2"),
-                 [("usf", 0.0), ("musl", 0.0)])],
+    "incline": [((0.1, 0.05, 0.025), (2,), ("mpm", "ugimp", "gauss1", "gauss2"),
+                 [("usf", 0.0), ("musl", 0.0)]),
+                ((0.0125,), (2,), ("ugimp",), [("musl", 0.0)])],
+    # n = 16 costs 8 times n = 8 (4x the particles, 2x the steps): uGIMP
+    # only, the most accurate scheme at n = 8; n = 32 (about 10 min) is
+    # beyond the budget
     "footing": [((4, 8), (2,), ("mpm", "ugimp", "gauss1", "gauss2"),
-                 [("usf", 0.0), ("musl", 0.0)])],
+                 [("usf", 0.0), ("musl", 0.0)]),
+                ((16,), (2,), ("ugimp",), [("musl", 0.0)])],
     # gauss1 is MPM bit for bit; h = 0.00625 only with the displacement test
     # (every run without it fails from h = 0.025 on)
     "disks": [((0.05, 0.025, 0.0125), (2,), ("mpm", "ugimp", "gauss2"), _schemes(pic=False),

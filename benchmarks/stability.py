@@ -387,6 +387,11 @@ def slide_sweep(interps=("mpm", "ugimp", "gauss2"), courants=SLIDE_COURANTS, log
 # ---------------------------------------------------------------- all
 
 QUICK = dict(interps=("mpm", "ugimp"), ppcs=(2,), courants=(0.3, 3.0), bisect=1)
+# The update schemes beside USF (the block only; USF has the full map above)
+SCHEMES = ("usf", "usl", "musl")
+SCHEME_SWEEP = dict(interps=("mpm", "ugimp", "gauss2"), ppcs=(1, 2, 4))
+QUICK_SCHEMES = dict(interps=("ugimp",), ppcs=(2,), courants=(0.3, 3.0), bisect=1)
+QUICK_SLIDE = dict(interps=("ugimp",), courants=(0.6,))
 
 
 def _clean(recs):
@@ -402,8 +407,12 @@ def run_all(quick=False, log=None):
     with Timer() as t:
         if quick:
             cs = courant_sweep("block", log=log, **QUICK)
+            for sch in SCHEMES[1:]:
+                cs += courant_sweep("block", log=log, scheme=sch, **QUICK_SCHEMES)
         else:
             cs = courant_sweep("block", log=log) + courant_sweep("bar", log=log)
+            for sch in SCHEMES[1:]:
+                cs += courant_sweep("block", log=log, scheme=sch, **SCHEME_SWEEP)
     secs["courant"] = t.seconds
     out["courant"] = _clean(cs)
     with Timer() as t:
@@ -423,7 +432,8 @@ def run_all(quick=False, log=None):
                                  if quick else collapse_sweep(log=log))
     secs["collapse"] = t.seconds
     with Timer() as t:
-        out["slide"] = [] if quick else _clean(slide_sweep(log=log))
+        out["slide"] = _clean(slide_sweep(log=log, **QUICK_SLIDE) if quick
+                              else slide_sweep(log=log))
     secs["slide"] = t.seconds
     out["limits"] = [{"case": k[0], "scheme": k[1], "interp": k[2], "ppc": k[3],
                       "stable": v[0], "unstable": v[1], "stable_above": v[2]}

@@ -14,6 +14,7 @@ import pytest
 
 import pympm
 from benchmarks import accuracy, cheapest, dominated, pareto_front, scaling, stability
+from verification.cases import incline
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -129,10 +130,37 @@ def test_auto_dt_is_stable_where_a_large_fixed_dt_is_not():
     assert auto["steps"] >= twin["steps"]
 
 
+def _reported_as_pympm_error(r):
+    """A stable record has a finite energy peak below the growth bound; an
+    unstable one names a pympm error class and carries no result."""
+    if r["stable"]:
+        return not r["failure"] and (r["peak"] is None or r["peak"] < stability.GROWTH)
+    return r["failure"] in stability.UNSTABLE_NAMES and r["message"]
+
+
 def test_quick_stability_and_scaling_run():
     s = stability.run_all(quick=True)
     assert s["limits"] and all(r["unstable"] is not None for r in s["limits"])
+    # a stability map and a largest stable Courant number for every update scheme
+    assert {r["scheme"] for r in s["limits"]} == set(stability.SCHEMES)
+    assert {(r["scheme"], r["interp"]) for r in s["per_scheme"]} == \
+        {(r["scheme"], r["interp"]) for r in s["limits"]}
+    for r in s["per_scheme"]:
+        assert 0.3 <= r["stable"] < 3.0 and not r["capped"]
     assert all(r["stable"] for r in s["auto"][0::2])
+    for part in ("courant", "auto", "contrast", "collapse", "slide"):
+        assert s[part] and all(_reported_as_pympm_error(r) for r in s[part]), part
+    # stiffness contrast up to 10^4
+    assert max(r["ratio"] for r in s["contrast"]) == 1e4
+    # large deformation: the collapsing column ends below half its height
+    # (measured 0.36 for uGIMP at C = 0.6); a failed run has no height
+    for r in s["collapse"]:
+        assert (r["height"] is not None and r["height"] < 0.5) if r["stable"] else \
+            r["height"] is None
+    assert any(r["stable"] for r in s["collapse"])
+    # a block sliding over many cells, within the incline case's tolerance
+    for r in s["slide"]:
+        assert r["stable"] and r["cells"] > 20 and r["error"] < incline.TOL
     g = scaling.run_all(quick=True)
     assert {r["threads"] for r in g["n_sweep"]} == {1, 2}
     assert all(r["nodes"] > 0 and r["pups"] > 0 for r in g["n_sweep"])
