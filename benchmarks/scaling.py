@@ -23,17 +23,25 @@ NS = (1000, 3000, 10000, 30000, 100000, 300000, 1000000)
 INTERPS = ("mpm", "ugimp", "gauss2")
 THREADS = (1, 2)
 REPEATS = 3
+N_REPEATS = 2               # repeats per point of the N sweep
+COST_REPEATS = 3            # repeats per point of the cost model
 WARMUP = 3
 
 
-def n_sweep(ns=NS, interps=INTERPS, threads=THREADS, steps=None, log=None):
+def n_sweep(ns=NS, interps=INTERPS, threads=THREADS, steps=None, repeats=N_REPEATS, log=None):
     """``run_bench`` for every N x interpolation x thread count, plus the
     touched nodes of each scene (``timing()["active_nodes"]`` after a step).
+
+    Each configuration is timed ``repeats`` times, the thread counts
+    interleaved (1, 2, 1, 2, ...), and the shortest time kept: a moment
+    when the other jobs on the machine left a core free.
 
     Returns
     -------
     list of dict
-        run_bench's record (without checksum) plus ``nodes`` and ``load``.
+        run_bench's record of the shortest repeat (without checksum) plus
+        ``nodes``, ``load``, ``step_seconds`` and ``all_seconds`` (every
+        repeat).
     ``steps`` None: a third of run_bench's default (about 0.5 s of work on an
     idle core, 5 to 333 steps), to bound the sweep's time when the second
     thread has to share its core with other jobs.
@@ -45,15 +53,24 @@ def n_sweep(ns=NS, interps=INTERPS, threads=THREADS, steps=None, log=None):
             sim.run(1, progress=False)
             nodes = sim.timing()["active_nodes"]
             del sim
+            k = steps or max(5, bench.default_steps(n, interp) // 3)
+            best, every = {}, {t: [] for t in threads}
+            for _ in range(repeats):
+                for t in threads:
+                    r = bench.run_bench(n, steps=k, interp=interp, threads=t)
+                    r.pop("checksum", None)
+                    r["load"] = load()
+                    every[t].append(r["seconds"])
+                    if t not in best or r["seconds"] < best[t]["seconds"]:
+                        best[t] = r
             for t in threads:
-                k = steps or max(5, bench.default_steps(n, interp) // 3)
-                r = bench.run_bench(n, steps=k, interp=interp, threads=t)
-                r.pop("checksum", None)
-                r.update(nodes=nodes, load=load(), step_seconds=r["seconds"] / r["steps"])
+                r = best[t]
+                r.update(nodes=nodes, step_seconds=r["seconds"] / r["steps"],
+                         all_seconds=every[t], repeats=repeats)
                 recs.append(r)
                 if log:
                     log(f"scaling {interp} N={r['particles']} threads={t}: "
-                        f"{r['pups']:.3g} pups")
+                        f"{r['pups']:.3g} pups (best of {repeats})")
     return recs
 
 
@@ -73,36 +90,45 @@ def _steps_for(n, interp, budget=0.5, cap=200):
 
 
 def cost_model(ns=(10000, 100000, 300000), ppcs=(1, 2, 4), interps=("mpm", "ugimp"), budget=0.5,
-               log=None):
+               repeats=COST_REPEATS, log=None):
     """Seconds per step against particles and touched nodes (1 thread).
 
     Points per cell 1, 2, 4 change the particles per node 16-fold, so the
-    two counts can be told apart.  Fits t = a N_p + b N_nodes + c per
-    interpolation (least squares, each point weighted by 1 / t so the
-    residuals are relative).
+    two counts can be told apart.  Each point is the shortest of
+    ``repeats`` timings (the whole set of points is run once per repeat, so
+    a burst of load elsewhere hits one repeat of many points, not every
+    repeat of one).  Fits t = a N_p + b N_nodes + c per interpolation
+    (least squares, each point weighted by 1 / t so the residuals are
+    relative).
 
     Returns
     -------
     dict
         ``points`` (records) and ``fits`` {interp: {a, b, c, max_rel_residual}}.
     """
-    pts = []
-    for interp in interps:
-        for n in ns:
-            for ppc in ppcs:
-                sim = bench.bench_sim(n, interp, threads=1, ppc=ppc)
-                try:
-                    t = step_time(sim, _steps_for(n, interp, budget))
-                except pympm.MpmError as exc:  # reported, left out of the fit
+    pts = {}
+    for _ in range(repeats):
+        for interp in interps:
+            for n in ns:
+                for ppc in ppcs:
+                    sim = bench.bench_sim(n, interp, threads=1, ppc=ppc)
+                    try:
+                        t = step_time(sim, _steps_for(n, interp, budget))
+                    except pympm.MpmError as exc:  # reported, left out of the fit
+                        if log:
+                            log(f"cost {interp} N={sim.n} ppc={ppc}: {type(exc).__name__}")
+                        continue
+                    nodes = sim.timing()["active_nodes"]
+                    key = (interp, n, ppc)
+                    p = pts.setdefault(key, {"interp": interp, "ppc": ppc, "particles": sim.n,
+                                             "nodes": nodes, "all_seconds": []})
+                    p["all_seconds"].append(t)
+                    p["step_seconds"] = min(p["all_seconds"])
+                    p["load"] = load()
                     if log:
-                        log(f"cost {interp} N={sim.n} ppc={ppc}: {type(exc).__name__}")
-                    continue
-                nodes = sim.timing()["active_nodes"]
-                pts.append({"interp": interp, "ppc": ppc, "particles": sim.n, "nodes": nodes,
-                            "step_seconds": t, "load": load()})
-                if log:
-                    log(f"cost {interp} N={sim.n} ppc={ppc} nodes={nodes}: {t:.3g} s/step")
-                del sim
+                        log(f"cost {interp} N={sim.n} ppc={ppc} nodes={nodes}: {t:.3g} s/step")
+                    del sim
+    pts = list(pts.values())
     fits = {}
     for interp in interps:
         P = [p for p in pts if p["interp"] == interp]
@@ -132,11 +158,13 @@ def _pair(make_a, make_b, steps, repeats=REPEATS):
     seconds per step of each and the per-pair ratios b / a."""
     ta, tb = [], []
     for _ in range(repeats):
-        ta.append(step_time(make_a(), steps))
-        tb.append(step_time(make_b(), steps))
+        sa = make_a()
+        ta.append(step_time(sa, steps))
+        sb = make_b()
+        tb.append(step_time(sb, steps))
     ratios = [b / a for a, b in zip(ta, tb)]
     return {"a": min(ta), "b": min(tb), "ratio": min(tb) / min(ta),
-            "ratio_min": min(ratios), "ratio_max": max(ratios)}
+            "ratio_min": min(ratios), "ratio_max": max(ratios), "n_a": sa.n, "n_b": sb.n}
 
 
 def _block_sim(n_cells, grid_cells, interp="ugimp", ppc=2):
@@ -172,6 +200,8 @@ def savings(n=100000, log=None, quick=False):
     def add(row, condition, a, b, res, note=""):
         rows.append({"row": row, "condition": condition, "a": a, "b": b,
                      "t_a": res["a"], "t_b": res["b"], "speedup": res["ratio"],
+                     "n_a": res["n_a"], "n_b": res["n_b"],
+                     "per_particle": res["ratio"] * res["n_a"] / res["n_b"],
                      "spread": [res["ratio_min"], res["ratio_max"]], "note": note,
                      "load": load()})
         if log:
@@ -257,12 +287,12 @@ def weights_note(gauss, samples=200, seed=1):
 def run_all(quick=False, log=None):
     out, secs = {}, {}
     with Timer() as t:
-        out["n_sweep"] = (n_sweep(ns=(1000, 3000), interps=("ugimp",), steps=10, log=log) if quick
-                          else n_sweep(log=log))
+        out["n_sweep"] = (n_sweep(ns=(1000, 3000), interps=("ugimp",), steps=10, repeats=1,
+                                  log=log) if quick else n_sweep(log=log))
     secs["n_sweep"] = t.seconds
     with Timer() as t:
         out["cost"] = (cost_model(ns=(3000, 10000), ppcs=(1, 2), interps=("ugimp",), budget=0.03,
-                                  log=log)
+                                  repeats=1, log=log)
                        if quick else cost_model(log=log))
     secs["cost"] = t.seconds
     with Timer() as t:
@@ -272,6 +302,23 @@ def run_all(quick=False, log=None):
                      for i in sorted({r["interp"] for r in out["n_sweep"]})}
     out["slopes_2"] = {i: loglog_slope(out["n_sweep"], i, 2, nmin=1000 if quick else 10000)
                        for i in sorted({r["interp"] for r in out["n_sweep"]})}
+    out["model_check"] = model_check(out["n_sweep"], out["cost"]["fits"])
     out["seconds"] = secs
     out["openmp"] = pympm.openmp()
+    return out
+
+
+def model_check(records, fits):
+    """The cost model of :func:`cost_model` (fitted at 10^4 to 3 x 10^5
+    particles) against the 1-thread points of the N sweep (10^3 to 10^6):
+    measured / predicted seconds per step."""
+    out = []
+    for r in records:
+        f = fits.get(r["interp"])
+        if f is None or r["threads"] != 1:
+            continue
+        pred = f["a"] * r["particles"] + f["b"] * r["nodes"] + f["c"]
+        out.append({"interp": r["interp"], "particles": r["particles"], "nodes": r["nodes"],
+                    "measured": r["step_seconds"], "predicted": pred,
+                    "ratio": r["step_seconds"] / pred if pred > 0 else None})
     return out

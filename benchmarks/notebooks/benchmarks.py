@@ -415,6 +415,15 @@ if G:
     ax.set_ylabel("measured [s/step]")
     ax.legend()
     plt.show()
+    if G.get("model_check"):
+        print("The model against the N sweep (1 thread, 10^3 to 10^6 particles, 2 points "
+              "per cell; fitted at 10^4 to 3 x 10^5):")
+        md_table(G["model_check"], [("interp", "interp"), ("particles", "N"),
+                                    ("nodes", "nodes"), ("measured", "measured [s/step]"),
+                                    ("predicted", "model [s/step]"),
+                                    ("ratio", "measured / model")],
+                 {"measured": lambda v: f"{v:.3g}", "predicted": lambda v: f"{v:.3g}",
+                  "ratio": lambda v: f"{v:.2f}"})
 
 # %% [markdown]
 # ### What skipping saves
@@ -422,12 +431,16 @@ if G:
 # Each row: the condition the code tests to skip work, the two
 # configurations, and the measured ratio of seconds per step (b / a, 1
 # thread, shortest of interleaved repeats; spread = range of the per-pair
-# ratios).
+# ratios): how much slower the scene is without the skip (below 1: the
+# scene without it is faster).  Where the two scenes have different
+# particle counts the ratio per particle is beside it.
 
 # %%
 if G:
     for r in G["savings"]:
+        pp = (f"; per particle {r['per_particle']:.2f}x ({r['n_a']} vs {r['n_b']} particles)"
+              if r.get("n_a") and r["n_a"] != r["n_b"] else "")
         print(f"* {r['row']}: {r['speedup']:.2f}x  (spread {r['spread'][0]:.2f}-"
-              f"{r['spread'][1]:.2f}; {r['t_a'] * 1e3:.2f} vs {r['t_b'] * 1e3:.2f} ms/step)")
+              f"{r['spread'][1]:.2f}; {r['t_a'] * 1e3:.2f} vs {r['t_b'] * 1e3:.2f} ms/step{pp})")
         print(f"    skip: {r['condition']}")
         print(f"    a = {r['a']};  b = {r['b']}" + (f";  {r['note']}" if r["note"] else ""))
