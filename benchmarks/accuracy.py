@@ -144,9 +144,10 @@ GRIDS = {
     "column": [((16, 32, 64), (2,), INTERPS, _schemes(pic=False)),
                ((16, 32, 64), (1, 3), ("mpm", "ugimp", "gauss2"), _schemes(pic=False)[:1]),
                ((128,), (2,), ("mpm", "ugimp", "gauss1"), _schemes(pic=False)[:1])],
+    # h = 0.0125 (uGIMP, MUSL) took 242 s under load 5 and gave 0.0031, more
+    # than every coarser run: the slide error does not converge in h here
     "incline": [((0.1, 0.05, 0.025), (2,), ("mpm", "ugimp", "gauss1", "gauss2"),
-                 [("usf", 0.0), ("musl", 0.0)]),
-                ((0.0125,), (2,), ("ugimp",), [("musl", 0.0)])],
+                 [("usf", 0.0), ("musl", 0.0)])],
     # n = 16 costs 8 times n = 8 (4x the particles, 2x the steps): uGIMP
     # only, the most accurate scheme at n = 8; n = 32 (about 10 min) is
     # beyond the budget

@@ -7,6 +7,15 @@ other jobs: every ratio in the savings table is taken between runs of the
 same sweep, interleaved (A, B, A, B, ...) ``REPEATS`` times, from the
 shortest time of each side; the spread of the per-pair ratios is kept
 beside it, and the load average in each record.
+
+Every timing records the wall clock and the process CPU time.  On one
+thread the CPU time is the time the step actually had a core: under load
+the wall clock of one run swings by 30 % and more (docs/DEVELOPMENT.md),
+the CPU time by a few per cent, so the one-thread figures (the cost model,
+the log-log slopes at one thread and the savings ratios) use CPU time,
+with the wall-clock figure beside them.  Two threads are measured by the
+wall clock only (their CPU time includes the time a thread waits at a
+barrier).
 """
 import math
 import time
@@ -29,19 +38,21 @@ WARMUP = 3
 
 
 def n_sweep(ns=NS, interps=INTERPS, threads=THREADS, steps=None, repeats=N_REPEATS, log=None):
-    """``run_bench`` for every N x interpolation x thread count, plus the
-    touched nodes of each scene (``timing()["active_nodes"]`` after a step).
+    """Seconds per step of the bench scene for every N x interpolation x
+    thread count (as ``run_bench``: WARMUP untimed steps, then ``steps``),
+    plus the touched nodes of each scene (``timing()["active_nodes"]``).
 
     Each configuration is timed ``repeats`` times, the thread counts
-    interleaved (1, 2, 1, 2, ...), and the shortest time kept: a moment
-    when the other jobs on the machine left a core free.
+    interleaved (1, 2, 1, 2, ...); the shortest wall time and the shortest
+    CPU time are kept.
 
     Returns
     -------
     list of dict
-        run_bench's record of the shortest repeat (without checksum) plus
-        ``nodes``, ``load``, ``step_seconds`` and ``all_seconds`` (every
-        repeat).
+        particles, nodes, interp, threads, steps, ``seconds`` / ``cpu_seconds``
+        (shortest of the repeats), ``pups`` (wall clock), ``pups_cpu``,
+        ``step_seconds`` (CPU time per step on one thread, wall clock on
+        two), ``all_seconds`` (every repeat's wall clock), ``load``.
     ``steps`` None: a third of run_bench's default (about 0.5 s of work on an
     idle core, 5 to 333 steps), to bound the sweep's time when the second
     thread has to share its core with other jobs.
@@ -49,37 +60,38 @@ def n_sweep(ns=NS, interps=INTERPS, threads=THREADS, steps=None, repeats=N_REPEA
     recs = []
     for interp in interps:
         for n in ns:
-            sim = bench.bench_sim(n, interp, threads=1)
-            sim.run(1, progress=False)
-            nodes = sim.timing()["active_nodes"]
-            del sim
             k = steps or max(5, bench.default_steps(n, interp) // 3)
-            best, every = {}, {t: [] for t in threads}
+            wall, cpu = {t: [] for t in threads}, {t: [] for t in threads}
+            nodes = count = None
             for _ in range(repeats):
                 for t in threads:
-                    r = bench.run_bench(n, steps=k, interp=interp, threads=t)
-                    r.pop("checksum", None)
-                    r["load"] = load()
-                    every[t].append(r["seconds"])
-                    if t not in best or r["seconds"] < best[t]["seconds"]:
-                        best[t] = r
+                    sim = bench.bench_sim(n, interp, threads=t)
+                    w, c = step_time(sim, k)
+                    nodes, count = sim.timing()["active_nodes"], sim.n
+                    wall[t].append(w * k)
+                    cpu[t].append(c * k)
+                    del sim
             for t in threads:
-                r = best[t]
-                r.update(nodes=nodes, step_seconds=r["seconds"] / r["steps"],
-                         all_seconds=every[t], repeats=repeats)
+                w, c = min(wall[t]), min(cpu[t])
+                r = {"interp": interp, "particles": count, "nodes": nodes, "threads": t,
+                     "steps": k, "seconds": w, "cpu_seconds": c, "pups": count * k / w,
+                     "pups_cpu": count * k / c, "step_seconds": (c if t == 1 else w) / k,
+                     "all_seconds": wall[t], "repeats": repeats, "load": load()}
                 recs.append(r)
                 if log:
-                    log(f"scaling {interp} N={r['particles']} threads={t}: "
-                        f"{r['pups']:.3g} pups (best of {repeats})")
+                    log(f"scaling {interp} N={count} threads={t}: {r['pups']:.3g} pups "
+                        f"(CPU time: {r['pups_cpu']:.3g}; best of {repeats})")
     return recs
 
 
 def step_time(sim, steps):
-    """Seconds per step of ``steps`` steps after WARMUP untimed ones."""
+    """(wall-clock, process CPU) seconds per step of ``steps`` steps after
+    WARMUP untimed ones."""
     sim.run(WARMUP, progress=False)
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     sim.run(steps, progress=False)
-    return (time.perf_counter() - t0) / steps
+    t1, c1 = time.perf_counter(), time.process_time()
+    return (t1 - t0) / steps, (c1 - c0) / steps
 
 
 def _steps_for(n, interp, budget=0.5, cap=200):
@@ -91,7 +103,7 @@ def _steps_for(n, interp, budget=0.5, cap=200):
 
 def cost_model(ns=(10000, 100000, 300000), ppcs=(1, 2, 4), interps=("mpm", "ugimp"), budget=0.5,
                repeats=COST_REPEATS, log=None):
-    """Seconds per step against particles and touched nodes (1 thread).
+    """CPU seconds per step against particles and touched nodes (1 thread).
 
     Points per cell 1, 2, 4 change the particles per node 16-fold, so the
     two counts can be told apart.  Each point is the shortest of
@@ -113,7 +125,7 @@ def cost_model(ns=(10000, 100000, 300000), ppcs=(1, 2, 4), interps=("mpm", "ugim
                 for ppc in ppcs:
                     sim = bench.bench_sim(n, interp, threads=1, ppc=ppc)
                     try:
-                        t = step_time(sim, _steps_for(n, interp, budget))
+                        w, t = step_time(sim, _steps_for(n, interp, budget))
                     except pympm.MpmError as exc:  # reported, left out of the fit
                         if log:
                             log(f"cost {interp} N={sim.n} ppc={ppc}: {type(exc).__name__}")
@@ -121,9 +133,12 @@ def cost_model(ns=(10000, 100000, 300000), ppcs=(1, 2, 4), interps=("mpm", "ugim
                     nodes = sim.timing()["active_nodes"]
                     key = (interp, n, ppc)
                     p = pts.setdefault(key, {"interp": interp, "ppc": ppc, "particles": sim.n,
-                                             "nodes": nodes, "all_seconds": []})
+                                             "nodes": nodes, "all_seconds": [],
+                                             "all_wall": []})
                     p["all_seconds"].append(t)
-                    p["step_seconds"] = min(p["all_seconds"])
+                    p["all_wall"].append(w)
+                    p["step_seconds"] = min(p["all_seconds"])    # CPU time
+                    p["step_wall"] = min(p["all_wall"])
                     p["load"] = load()
                     if log:
                         log(f"cost {interp} N={sim.n} ppc={ppc} nodes={nodes}: {t:.3g} s/step")
@@ -143,7 +158,8 @@ def cost_model(ns=(10000, 100000, 300000), ppcs=(1, 2, 4), interps=("mpm", "ugim
 
 
 def loglog_slope(records, interp, threads=1, nmin=10000):
-    """Slope of log(seconds per step) against log N for N >= nmin."""
+    """Slope of log(seconds per step) against log N for N >= nmin (CPU time
+    on one thread, wall clock on two: ``step_seconds``)."""
     R = [r for r in records if r["interp"] == interp and r["threads"] == threads
          and r["particles"] >= nmin]
     x = np.log([r["particles"] for r in R])
@@ -156,15 +172,20 @@ def loglog_slope(records, interp, threads=1, nmin=10000):
 def _pair(make_a, make_b, steps, repeats=REPEATS):
     """Interleaved timings of two simulations; returns dict with the shortest
     seconds per step of each and the per-pair ratios b / a."""
-    ta, tb = [], []
+    wa, wb, ta, tb = [], [], [], []
     for _ in range(repeats):
         sa = make_a()
-        ta.append(step_time(sa, steps))
+        w, c = step_time(sa, steps)
+        wa.append(w)
+        ta.append(c)
         sb = make_b()
-        tb.append(step_time(sb, steps))
+        w, c = step_time(sb, steps)
+        wb.append(w)
+        tb.append(c)
     ratios = [b / a for a, b in zip(ta, tb)]
     return {"a": min(ta), "b": min(tb), "ratio": min(tb) / min(ta),
-            "ratio_min": min(ratios), "ratio_max": max(ratios), "n_a": sa.n, "n_b": sb.n}
+            "ratio_min": min(ratios), "ratio_max": max(ratios),
+            "ratio_wall": min(wb) / min(wa), "n_a": sa.n, "n_b": sb.n}
 
 
 def _block_sim(n_cells, grid_cells, interp="ugimp", ppc=2):
@@ -182,7 +203,8 @@ def _block_sim(n_cells, grid_cells, interp="ugimp", ppc=2):
 
 def savings(n=100000, log=None, quick=False):
     """The savings table: one row per skip the code makes, each a ratio of
-    seconds per step measured in this call (1 thread).
+    CPU seconds per step measured in this call (1 thread; the wall-clock
+    ratio beside it).
 
     Returns
     -------
@@ -200,7 +222,7 @@ def savings(n=100000, log=None, quick=False):
     def add(row, condition, a, b, res, note=""):
         rows.append({"row": row, "condition": condition, "a": a, "b": b,
                      "t_a": res["a"], "t_b": res["b"], "speedup": res["ratio"],
-                     "n_a": res["n_a"], "n_b": res["n_b"],
+                     "n_a": res["n_a"], "n_b": res["n_b"], "speedup_wall": res["ratio_wall"],
                      "per_particle": res["ratio"] * res["n_a"] / res["n_b"],
                      "spread": [res["ratio_min"], res["ratio_max"]], "note": note,
                      "load": load()})

@@ -163,12 +163,16 @@ def test_quick_stability_and_scaling_run():
         assert r["stable"] and r["cells"] > 20 and r["error"] < incline.TOL
     g = scaling.run_all(quick=True)
     assert {r["threads"] for r in g["n_sweep"]} == {1, 2}
-    assert all(r["nodes"] > 0 and r["pups"] > 0 for r in g["n_sweep"])
+    assert all(r["nodes"] > 0 and r["pups"] > 0 and r["pups_cpu"] > 0 for r in g["n_sweep"])
+    one = [r for r in g["n_sweep"] if r["threads"] == 1]
+    assert all(r["step_seconds"] == r["cpu_seconds"] / r["steps"] for r in one)
+    assert len(g["model_check"]) == len(one) and g["cost"]["fits"]
     rows = {r["row"] for r in g["savings"]}
     assert any("body" in r for r in rows) and any("Mohr" in r for r in rows)
     assert any("grid" in r for r in rows) and any("gauss" in r for r in rows)
     for r in g["savings"]:
-        assert r["t_a"] > 0 and r["t_b"] > 0 and r["condition"]
+        assert r["t_a"] > 0 and r["t_b"] > 0 and r["condition"] and r["speedup_wall"] > 0
+        assert r["per_particle"] == pytest.approx(r["speedup"] * r["n_a"] / r["n_b"])
 
 
 def test_cli_and_notebook(tmp_path):

@@ -336,9 +336,14 @@ if S and S["slide"]:
 # %% [markdown]
 # ## Scaling
 #
-# `pympm.bench.run_bench` on the standard block (2 points per cell), N from
-# 10^3 to 10^6, 1 and 2 threads.  Seconds per step against N on log-log
-# axes: slope 1 is linear cost.
+# The standard block of `pympm.bench` (2 points per cell), N from 10^3 to
+# 10^6, 1 and 2 threads, timed as `run_bench` does.  Seconds per step
+# against N on log-log axes: slope 1 is linear cost.  One thread is timed
+# by the process CPU time (solid lines; the time the step had a core, which
+# the other jobs on the machine change little), two threads by the wall
+# clock (dashed), which is all that counts for them and what the load
+# changes most; the wall-clock rate of one thread is in the table beside
+# it.
 
 # %%
 G = D.get("scaling")
@@ -354,8 +359,8 @@ if G:
             n = [r["particles"] for r in P]
             axs[0].plot(n, [r["step_seconds"] for r in P], ls, marker="o", ms=3,
                         label=f"{interp}, {th} thr")
-            axs[1].plot(n, [r["pups"] for r in P], ls, marker="o", ms=3,
-                        label=f"{interp}, {th} thr")
+            axs[1].plot(n, [r["pups_cpu" if th == 1 else "pups"] for r in P], ls, marker="o",
+                        ms=3, label=f"{interp}, {th} thr")
     for ax, lab in zip(axs, ("seconds per step", "particle-steps / s")):
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -373,17 +378,20 @@ if G:
                    and q["particles"] == r["particles"]]
             if one:
                 rows.append({"interp": r["interp"], "N": r["particles"],
-                             "pups1": one[0]["pups"], "pups2": r["pups"],
-                             "speedup": r["pups"] / one[0]["pups"], "load": r["load"]})
+                             "pups1c": one[0]["pups_cpu"], "pups1": one[0]["pups"],
+                             "pups2": r["pups"], "speedup": r["pups"] / one[0]["pups"],
+                             "load": r["load"]})
     for r in rows:
         r["nodes"] = next(q["nodes"] for q in R if q["interp"] == r["interp"]
                           and q["particles"] == r["N"])
         r["per"] = r["nodes"] / r["N"]
-    print("\n2 threads against 1 (nodes: nodes of the active tiles):")
+    print("\nParticle-steps per second (nodes: nodes of the active tiles; 1 thr CPU: by "
+          "CPU time; speed-up: wall clock, 2 threads over 1):")
     md_table(rows, [("interp", "interp"), ("N", "N"), ("nodes", "nodes"),
-                    ("per", "nodes / N"), ("pups1", "pups 1 thr"),
-                    ("pups2", "pups 2 thr"), ("speedup", "speed-up"), ("load", "load")],
+                    ("per", "nodes / N"), ("pups1c", "1 thr CPU"), ("pups1", "1 thr wall"),
+                    ("pups2", "2 thr wall"), ("speedup", "speed-up"), ("load", "load")],
              {"pups1": lambda v: f"{v:.3g}", "pups2": lambda v: f"{v:.3g}",
+              "pups1c": lambda v: f"{v:.3g}",
               "speedup": lambda v: f"{v:.2f}", "load": lambda v: f"{v:.2f}",
               "per": lambda v: f"{v:.2f}"})
 
@@ -392,7 +400,7 @@ if G:
 #
 # With 1, 2 and 4 points per cell the particles per node change 16-fold, so
 # a fit t = a N_p + b N_nodes + c can tell the two apart (N_nodes: the
-# nodes of the active tiles, `timing()["active_nodes"]`).  The fit is
+# nodes of the active tiles, `timing()["active_nodes"]`), from the CPU time of one thread.  The fit is
 # weighted to relative residuals.
 
 # %%
@@ -429,9 +437,9 @@ if G:
 # ### What skipping saves
 #
 # Each row: the condition the code tests to skip work, the two
-# configurations, and the measured ratio of seconds per step (b / a, 1
+# configurations, and the measured ratio of CPU seconds per step (b / a, 1
 # thread, shortest of interleaved repeats; spread = range of the per-pair
-# ratios): how much slower the scene is without the skip (below 1: the
+# ratios; the wall-clock ratio beside it): how much slower the scene is without the skip (below 1: the
 # scene without it is faster).  Where the two scenes have different
 # particle counts the ratio per particle is beside it.
 
@@ -440,7 +448,9 @@ if G:
     for r in G["savings"]:
         pp = (f"; per particle {r['per_particle']:.2f}x ({r['n_a']} vs {r['n_b']} particles)"
               if r.get("n_a") and r["n_a"] != r["n_b"] else "")
+        wall = f"; wall clock {r['speedup_wall']:.2f}x" if "speedup_wall" in r else ""
         print(f"* {r['row']}: {r['speedup']:.2f}x  (spread {r['spread'][0]:.2f}-"
-              f"{r['spread'][1]:.2f}; {r['t_a'] * 1e3:.2f} vs {r['t_b'] * 1e3:.2f} ms/step{pp})")
+              f"{r['spread'][1]:.2f}; {r['t_a'] * 1e3:.2f} vs {r['t_b'] * 1e3:.2f} ms/step "
+              f"CPU{wall}{pp})")
         print(f"    skip: {r['condition']}")
         print(f"    a = {r['a']};  b = {r['b']}" + (f";  {r['note']}" if r["note"] else ""))
