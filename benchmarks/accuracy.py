@@ -4,7 +4,9 @@ interpolation and update scheme.
 Every run is one call of the case's public ``run(Params(...))`` and
 ``error(result)`` (``verification/cases``); its wall time is measured here
 around the whole call (scene set-up, build and time loop: what a user
-waits for).  Runs shorter than ``REPEAT_BELOW`` seconds are repeated up to
+waits for), and the process CPU time beside it (``cpu``: on the one thread
+most of these runs use, the time the run had a core, which other jobs on
+the machine change much less than the wall clock).  Runs shorter than ``REPEAT_BELOW`` seconds are repeated up to
 ``REPEATS`` times and the shortest wall time kept (the code is
 deterministic, so the error is the same each time; the repeats only damp
 the noise of the shared machine).
@@ -30,6 +32,7 @@ Pareto front or in a target table.
 from dataclasses import replace
 import itertools
 import math
+import time
 
 import pympm
 from verification.cases import bar, column, disks, footing, incline
@@ -198,13 +201,15 @@ def run_one(case, res, ppc, interp, scheme, pic=0.0, variant=""):
     mod, params, measure, res_name, _ = CASES[case]
     p = params(res, ppc, interp, scheme, pic, variant) if variant else \
         params(res, ppc, interp, scheme, pic)
-    walls = []
+    walls, cpus = [], []
     for _ in range(REPEATS):
+        c0 = time.process_time()
         with Timer() as t:
             try:
                 r = mod.run(p)
             except pympm.MpmError as exc:  # bar, incline and disks (raise_errors) do not catch
                 r = exc
+        cpus.append(time.process_time() - c0)
         walls.append(t.seconds)
         if t.seconds >= REPEAT_BELOW or isinstance(r, Exception):
             break
@@ -219,7 +224,8 @@ def run_one(case, res, ppc, interp, scheme, pic=0.0, variant=""):
     err = float(err)
     rec = {"case": case, "res_name": res_name, "res": res, "ppc": ppc, "interp": interp,
            "scheme": label(scheme, pic, variant), "pic": pic, "variant": variant,
-           "particles": int(n), "steps": int(steps), "wall": wall, "repeats": len(walls),
+           "particles": int(n), "steps": int(steps), "wall": wall, "cpu": min(cpus),
+           "repeats": len(walls),
            "pups": n * steps / wall if wall > 0 else math.inf,
            "error": err if math.isfinite(err) else None, "failure": fail}
     rec.update(extra)
@@ -256,7 +262,8 @@ def table(records, targets=TARGETS, y="error"):
         the smallest error the sweep did reach, its configuration and wall
         time.  Only :func:`usable` records count.
     """
-    keys = ("res_name", "res", "ppc", "interp", "scheme", "wall", "error", "particles", "steps")
+    keys = ("res_name", "res", "ppc", "interp", "scheme", "wall", "cpu", "error", "particles",
+            "steps")
     rows = []
     for case in sorted({r["case"] for r in records}):
         recs = [r for r in usable([r for r in records if r["case"] == case])

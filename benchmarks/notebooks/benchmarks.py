@@ -115,7 +115,9 @@ if A:
 # ### The cheapest configuration for a target error
 #
 # For each case and target error, the run of least wall time whose error is
-# at most the target.  Where no run of the sweep reached a target, the row
+# at most the target (its process CPU time beside it: every run of the
+# sweep uses one thread, so a wall time well above the CPU time is time the
+# run waited for a core while other jobs ran).  Where no run of the sweep reached a target, the row
 # says so and gives the smallest error the sweep did reach (its
 # configuration and wall time in brackets).  Failed runs, and columns that
 # did not settle, are never picked.
@@ -131,6 +133,7 @@ def target_rows(table):
                          "res_name": t["best_res_name"], "res": t["best_res"],
                          "ppc": t["best_ppc"], "interp": t["best_interp"],
                          "scheme": t["best_scheme"], "wall": t["best_wall"],
+                         "cpu": t.get("best_cpu"),
                          "error": t["best_error"], "best": True})
         else:
             rows.append({"case": t["case"], "target": t["target"], "outcome": "no usable run"})
@@ -139,8 +142,10 @@ def target_rows(table):
 
 TARGET_COLS = [("case", "case"), ("target", "target"), ("outcome", "outcome"),
                ("res_name", "res"), ("res", "value"), ("ppc", "ppc"), ("interp", "interp"),
-               ("scheme", "scheme"), ("wall", "wall [s]"), ("error", "error")]
+               ("scheme", "scheme"), ("wall", "wall [s]"), ("cpu", "CPU [s]"),
+               ("error", "error")]
 TARGET_FMT = {"wall": lambda v: f"{v:.3g}", "error": lambda v: f"{v:.3g}",
+              "cpu": lambda v: f"{v:.3g}",
               "target": lambda v: f"{100 * v:g} %"}
 
 if A:
