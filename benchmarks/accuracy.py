@@ -272,10 +272,10 @@ def table(records, targets=TARGETS, y="error"):
         for tgt, r in cheapest(recs, targets, y=y):
             row = {"case": case, "target": tgt, "reached": r is not None, "runs": len(recs)}
             if r is not None:
-                row.update({k: r[k] for k in keys})
+                row.update({k: r.get(k) for k in keys})
                 row["error"] = r[y]
             elif best is not None:
-                row.update({"best_" + k: best[k] for k in keys})
+                row.update({"best_" + k: best.get(k) for k in keys})
                 row["best_error"] = best[y]
             rows.append(row)
     return rows
