@@ -188,15 +188,22 @@ def _pair(make_a, make_b, steps, repeats=REPEATS):
             "ratio_wall": min(wb) / min(wa), "n_a": sa.n, "n_b": sb.n}
 
 
-def _block_sim(n_cells, grid_cells, interp="ugimp", ppc=2):
+# Mohr-Coulomb with the bench's elastic constants and a cohesion no stress
+# of the bench block reaches: every point takes the yield test, none returns.
+NEVER_YIELDS = pympm.MohrCoulomb(bench.E, bench.NU, bench.RHO, 1e12, 30.0, 0.0)
+
+
+def _block_sim(n_cells, grid_cells, interp="ugimp", ppc=2, material=None, contact=None):
     """An n_cells x n_cells elastic block at the lower left of a grid of
-    grid_cells x grid_cells cells (slip base), the bench material and h."""
+    grid_cells x grid_cells cells (slip base), the bench material and h
+    (``material`` replaces the material, ``contact`` is passed to the scene;
+    the block is one body)."""
     h = bench.H
-    mat = bench.MATERIALS["elastic"]
+    mat = material or bench.MATERIALS["elastic"]
     grid = pympm.Grid((0.0, 0.0), h, grid_cells, grid_cells,
                       bc={"ymin": "slip", "xmin": "slip", "xmax": "slip"})
     sc = pympm.Scene(grid, interp=interp, dt=bench.COURANT * h / mat.wave_speed(),
-                     gravity=(0.0, -9.81), threads=1)
+                     gravity=(0.0, -9.81), threads=1, contact=contact)
     sc.add_particles(rectangle(h, 0.0, (1 + n_cells) * h, n_cells * h, h, ppc), mat)
     return sc.build(sort=True)
 
@@ -237,7 +244,30 @@ def savings(n=100000, log=None, quick=False):
             "contact off, or fewer than 2 bodies present: one shared nodal field, no "
             "per-body fields, normals or corrections (contact.c: ct->multi)",
             "1 body", f"{k} bodies (Contact, mu = 0.3)", res)
+    cells = max(8, int(round(math.sqrt(n / 4))))       # ppc 2: 4 particles per cell
+    st_small = _steps_for(cells * cells * 4, "ugimp", budget)
+    # the condition itself: contact enabled but one body present
+    res = _pair(lambda: _block_sim(cells, cells + 2),
+                lambda: _block_sim(cells, cells + 2, contact=pympm.Contact(friction=0.3)),
+                st_small, reps)
+    add("contact off vs contact on with one body",
+        "as above: with one body present ct->multi is 0 and the step is the "
+        "single-field one", f"block of {cells}^2 cells, no Contact",
+        "the same block, Contact(friction=0.3)", res,
+        note="a ratio of 1 means the enabled contact costs nothing with one body")
     # elastic vs Mohr-Coulomb
+    res = _pair(lambda: _block_sim(cells, cells + 2),
+                lambda: _block_sim(cells, cells + 2, material=NEVER_YIELDS), st_small, reps)
+    check = _block_sim(min(cells, 40), min(cells, 40) + 2, material=NEVER_YIELDS)
+    check.run(st_small + WARMUP, progress=False)
+    eps_p = float(np.max(np.abs(np.array(check.state)[0])))
+    add("elastic vs Mohr-Coulomb that never yields",
+        "material kind elastic (transfer.h: m->kind == MPM_MAT_ELASTIC): no yield test; "
+        "a Mohr-Coulomb point below yield pays the trial stress through "
+        "mpm_material_update and the yield test, no return",
+        f"block of {cells}^2 cells, elastic",
+        "the same block, Mohr-Coulomb with c = 1e12 Pa (same E, nu, rho)", res,
+        note=f"largest plastic strain after {st_small + WARMUP} steps: {eps_p:.2g}")
     for mat in (("sand",) if quick else ("sand", "clay")):
         res = _pair(lambda: bench.bench_sim(n, "ugimp", threads=1),
                     lambda: bench.bench_sim(n, "ugimp", threads=1, material=mat), st, reps)
@@ -251,9 +281,7 @@ def savings(n=100000, log=None, quick=False):
             "elastic", f"Mohr-Coulomb {mat}", res,
             note=f"{100 * census['returned']:.0f} % of the {mat} points return each step")
     # a tenth of the grid vs all of it
-    cells = max(8, int(round(math.sqrt(n / 4))))       # ppc 2: 4 particles per cell
     big = int(round(cells * math.sqrt(10)))
-    st_small = _steps_for(cells * cells * 4, "ugimp", budget)
     res = _pair(lambda: _block_sim(cells, big), lambda: _block_sim(big - 4, big), st_small, reps)
     add("scene on 1/10 of its grid vs all of it",
         "only tiles of 8 x 8 nodes within reach of a particle are cleared, updated "

@@ -170,6 +170,11 @@ def test_quick_stability_and_scaling_run():
     rows = {r["row"] for r in g["savings"]}
     assert any("body" in r for r in rows) and any("Mohr" in r for r in rows)
     assert any("grid" in r for r in rows) and any("gauss" in r for r in rows)
+    # the skip conditions themselves: contact enabled with one body present,
+    # a Mohr-Coulomb material that takes the yield test and never returns
+    assert any("contact on with one body" in r for r in rows)
+    never = [r for r in g["savings"] if "never yields" in r["row"]]
+    assert never and never[0]["note"].endswith(": 0")
     for r in g["savings"]:
         assert r["t_a"] > 0 and r["t_b"] > 0 and r["condition"] and r["speedup_wall"] > 0
         assert r["per_particle"] == pytest.approx(r["speedup"] * r["n_a"] / r["n_b"])
