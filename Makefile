@@ -56,10 +56,12 @@ build/obj/%.o: csrc/%.c $(HDRS) | gsl
 	@mkdir -p $(@D)
 	$(CC) $(WFLAGS) -fopenmp $(GSL_CFLAGS) -c $< -o $@
 
-# Same sources without OpenMP, to check that the threaded build is not slower
-# on one thread (LD_LIBRARY_PATH=build/noomp picks it up at run time).  Without
-# -fopenmp the pragmas and thread-count parameters are unused by design.
-NOOMP_WFLAGS := -Wno-unknown-pragmas -Wno-unused-parameter
+# Same sources without OpenMP threads, to check that the threaded build is not
+# slower on one thread (LD_LIBRARY_PATH=build/noomp picks it up at run time).
+# -fopenmp-simd keeps the `omp simd` loops vectorised, so that the two builds
+# differ by the threading only; the other pragmas and the thread-count
+# parameters are unused by design.
+NOOMP_WFLAGS := -fopenmp-simd -Wno-unknown-pragmas -Wno-unused-parameter
 lib-noomp: build/noomp/libmpm.so
 
 build/noomp/libmpm.so: $(OBJS_NO) | gsl

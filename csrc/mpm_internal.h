@@ -287,6 +287,7 @@ struct mpm_sim {
     int64_t *tile_count;
     int64_t *ctiles[4];       /* non-empty particle tiles per colour */
     int64_t n_ctiles[4];
+    int64_t *cprefix[4];      /* per colour: particles in its tiles before tile k (n_ctiles + 1) */
     int64_t *ptiles_all;      /* all non-empty particle tiles */
     int64_t n_ptiles;
     int64_t K;                /* stencil entries per particle */

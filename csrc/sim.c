@@ -81,6 +81,7 @@ void mpm_sim_free(mpm_sim *s)
     free(s->tile_start);
     free(s->tile_count);
     free(s->ctiles[0]);
+    free(s->cprefix[0]);
     free(s->ptiles_all);
     mpm_contact_release(s);
     free(s);
@@ -125,8 +126,14 @@ mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
             const size_t q = T / 4 + (size_t)s->g.ntx + (size_t)s->g.nty + 1;
             free(s->ctiles[0]);
             s->ctiles[0] = malloc(4 * q * sizeof(int64_t));
-            if (!s->ctiles[0]) st = MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate tiles");
-            else for (int c = 1; c < 4; c++) s->ctiles[c] = s->ctiles[0] + (size_t)c * q;
+            s->cprefix[0] = malloc(4 * (q + 1) * sizeof(int64_t));
+            if (!s->ctiles[0] || !s->cprefix[0])
+                st = MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate tiles");
+            else
+                for (int c = 1; c < 4; c++) {
+                    s->ctiles[c] = s->ctiles[0] + (size_t)c * q;
+                    s->cprefix[c] = s->cprefix[0] + (size_t)c * (q + 1);
+                }
         }
     }
     if (st != MPM_OK) {

@@ -74,6 +74,14 @@ static void sort_by_tile(mpm_sim *s)
         }
     }
     s->tile_start[T] = acc;
+    for (int c = 0; c < 4; c++) {
+        int64_t *pre = s->cprefix[c];
+        pre[0] = 0;
+        for (int64_t k = 0; k < s->n_ctiles[c]; k++) {
+            const int64_t t = s->ctiles[c][k];
+            pre[k + 1] = pre[k] + (s->tile_start[t + 1] - s->tile_start[t]);
+        }
+    }
 #pragma omp parallel for schedule(static) num_threads(s->nthreads)
     for (int c = 0; c < MPM_SORT_CHUNKS; c++) {
         int64_t *restrict k = cnt + (size_t)c * (size_t)T;

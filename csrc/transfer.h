@@ -5,6 +5,10 @@
 #include "interp.h"
 #include "materials.h"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 /* Call fn(..., W, K) with the stencil shape as compile-time constants, so
  * that the entry loops unroll: W = 2 (MPM, Gauss) or 3 (uGIMP) for K / W^2
  * tensor-product blocks (Gauss: K = 4, 16, 36, 64, a block per point),
@@ -53,6 +57,35 @@
         }                                                                                 \
     } while (0)
 
+/* This thread's share [*k0, *k1) of colour c's tile list: contiguous
+ * runs of tiles holding equal numbers of particles (cprefix, from the tile
+ * sort).  Contiguous shares keep a thread's particles and nodes together
+ * in memory; measured against tile-by-tile dynamic scheduling, 2 threads
+ * ran 16-18 % faster (MPM, uGIMP, 100k). */
+static inline void mpm_colour_share(const mpm_sim *s, int c, int64_t *k0, int64_t *k1)
+{
+#ifdef _OPENMP
+    const int64_t T = omp_get_num_threads(), me = omp_get_thread_num();
+#else
+    const int64_t T = 1, me = 0;
+#endif
+    const int64_t *pre = s->cprefix[c], n = s->n_ctiles[c];
+    int64_t b[2];
+    for (int e = 0; e < 2; e++) {
+        /* first tile whose particles start at or after the share's target */
+        const int64_t target = pre[n] * (me + e) / T;
+        int64_t lo = 0, hi = n;
+        while (lo < hi) {
+            const int64_t mid = lo + (hi - lo) / 2;
+            if (pre[mid] < target) lo = mid + 1;
+            else hi = mid;
+        }
+        b[e] = lo;
+    }
+    *k0 = b[0];
+    *k1 = me == T - 1 ? n : b[1];
+}
+
 /* Visit the particles tile by tile, in the 2 x 2 colour order: within one
  * colour no two tiles write the same node, so tiles run on different
  * threads without atomics, and every node receives its contributions in
@@ -60,16 +93,17 @@
  * Must run inside a parallel region; `p` is the particle in the body. */
 #define MPM_FOR_COLOURED(s, ...)                                                     \
     for (int c_ = 0; c_ < 4; c_++) {                                                \
-        const int64_t nt_ = (s)->n_ctiles[c_];                                      \
+        int64_t k0_, k1_;                                                           \
+        mpm_colour_share(s, c_, &k0_, &k1_);                                        \
         const int64_t *tl_ = (s)->ctiles[c_];                                       \
-        _Pragma("omp for schedule(dynamic, 1)")                                     \
-        for (int64_t k_ = 0; k_ < nt_; k_++) {                                      \
+        for (int64_t k_ = k0_; k_ < k1_; k_++) {                                    \
             const int64_t t_ = tl_[k_];                                             \
             for (int64_t q_ = (s)->tile_start[t_]; q_ < (s)->tile_start[t_ + 1]; q_++) { \
                 const int64_t p = (s)->perm[q_];                                    \
                 __VA_ARGS__                                                         \
             }                                                                       \
         }                                                                           \
+        _Pragma("omp barrier")                                                      \
     }
 
 /* The particle loops of a pass with the kernel fn(s, p, args..., W, K)
@@ -84,14 +118,15 @@
 #define MPM_BATCH 64
 #define MPM_COLOURED_BATCH(s, fn, ...)                                               \
     for (int c_ = 0; c_ < 4; c_++) {                                                \
-        const int64_t nt_ = (s)->n_ctiles[c_];                                      \
+        int64_t k0_, k1_;                                                           \
+        mpm_colour_share(s, c_, &k0_, &k1_);                                        \
         const int64_t *tl_ = (s)->ctiles[c_];                                       \
-        _Pragma("omp for schedule(dynamic, 1)")                                     \
-        for (int64_t k_ = 0; k_ < nt_; k_++) {                                      \
+        for (int64_t k_ = k0_; k_ < k1_; k_++) {                                    \
             const int64_t t_ = tl_[k_], e_ = (s)->tile_start[t_ + 1];               \
             for (int64_t q_ = (s)->tile_start[t_]; q_ < e_; q_ += MPM_BATCH)         \
                 fn(s, q_, q_ + MPM_BATCH < e_ ? q_ + MPM_BATCH : e_, __VA_ARGS__);   \
         }                                                                           \
+        _Pragma("omp barrier")                                                      \
     }
 #define MPM_PARTICLE_LOOP(s, fn, ...)                                   \
     do {                                                                \
