@@ -344,18 +344,25 @@ def find_trigger(settled, p=None, log=None):
                 f"{'slides' if ok else 'stands'}" + (f" ({r.failure})" if r.failure else ""))
         return ok
 
-    lo, hi = map(float, p.bracket)
-    if trial(lo):
-        raise RuntimeError(f"find_trigger: the low end {lo} of the bracket already slides")
-    if not trial(hi):
-        raise RuntimeError(f"find_trigger: the high end {hi} of the bracket does not slide")
-    while hi - lo > p.tol:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if trial(mid) else (mid, hi)
+    lo, hi = _bisect(trial, *map(float, p.bracket), p.tol, "find_trigger", "slides")
     return {"density": hi, "bracket": (lo, hi), "trials": trials,
             "wall": _time.perf_counter() - w0, "criterion":
             f"largest clay displacement > {threshold(p):g} m within {p.T_short:g} s",
             "tol": p.tol}
+
+
+def _bisect(trial, lo, hi, tol, name, what):
+    """Bisect the density bracket [lo, hi] until hi - lo <= tol, where
+    trial(rho) is True above the threshold; both ends are checked first.
+    Returns the final (lo, hi)."""
+    if trial(lo):
+        raise RuntimeError(f"{name}: at the low end {lo} of the bracket it already {what}")
+    if not trial(hi):
+        raise RuntimeError(f"{name}: not even at the high end {hi} of the bracket: {what}?")
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if trial(mid) else (mid, hi)
+    return lo, hi
 
 
 def reached_beach(r, p):
@@ -397,15 +404,8 @@ def find_runout(settled, p=None, lo=None, log=None):
                 + (f" ({r.failure})" if r.failure else ""))
         return ok
 
-    lo = float(p.bracket[0] if lo is None else lo)
-    hi = float(p.bracket[1])
-    if trial(lo):
-        raise RuntimeError(f"find_runout: at the low end {lo} the slide already reaches the beach")
-    if not trial(hi):
-        raise RuntimeError(f"find_runout: at the high end {hi} the slide does not reach the beach")
-    while hi - lo > p.runout_tol:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if trial(mid) else (mid, hi)
+    lo, hi = _bisect(trial, float(p.bracket[0] if lo is None else lo), float(p.bracket[1]),
+                     p.runout_tol, "find_runout", "reaches the beach")
     return {"density": hi, "bracket": (lo, hi), "trials": trials,
             "wall": _time.perf_counter() - w0, "criterion":
             f"clay front (1st percentile) seaward of the toe by {p.T_beach:g} s",
