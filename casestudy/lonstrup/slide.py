@@ -356,9 +356,11 @@ def _bisect(trial, lo, hi, tol, name, what):
     trial(rho) is True above the threshold; both ends are checked first.
     Returns the final (lo, hi)."""
     if trial(lo):
-        raise RuntimeError(f"{name}: at the low end {lo} of the bracket the criterion is already met ({what})")
+        raise RuntimeError(f"{name}: at the low end {lo} of the bracket the criterion "
+                           f"is already met ({what})")
     if not trial(hi):
-        raise RuntimeError(f"{name}: at the high end {hi} of the bracket the criterion is not met ({what})")
+        raise RuntimeError(f"{name}: at the high end {hi} of the bracket the criterion "
+                           f"is not met ({what})")
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if trial(mid) else (mid, hi)
