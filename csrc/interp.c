@@ -40,7 +40,8 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
     d->tp = interp == MPM_INTERP_UGIMP ? 3 : 2;
     d->nb = interp == MPM_INTERP_GAUSS ? gauss_n * gauss_n : 1;
     d->ni = d->tp ? d->nb : d->K;
-    d->nd = d->tp ? 4 * d->tp * d->nb : 3 * d->K;
+    d->nd = d->tp ? MPM_TP_VALS(d->tp) * d->nb : 3 * d->K;
+    d->gp_w[0] = 1.0; /* MPM: one block of weight 1 (Gauss overwrites) */
     if (interp == MPM_INTERP_MPM) {
         d->reach_lo = 0;  /* nodes home .. home + 1 (+ 1 where rounding puts x on the next cell) */
         d->reach_hi = 2;
@@ -111,14 +112,18 @@ mpm_status mpm_interp_weights(mpm_ctx *ctx, const mpm_grid_spec *grid, int inter
             int64_t node;
             double wk, gxk, gyk;
             if (d.tp) {
-                /* expand the tensor products in the integrator's entry order */
+                /* expand the tensor products in the integrator's entry order,
+                 * with the factors of MPM_TP_BLOCK */
                 const int W = d.tp, bl = (int)(k / (W * W)), e = (int)(k % (W * W));
                 const int a = e % W, b = e / W;
-                const double *t = buf + 4 * W * bl;
+                const double *t = buf + MPM_TP_VALS(W) * bl;
+                const double ihw = g.inv_h * d.gp_w[W == 2 ? bl : 0];
+                const double dSx[2] = {-g.inv_h, g.inv_h}, dSy[2] = {-ihw, ihw};
+                const double Sx = t[a], Sy = W == 2 ? t[2 + b] : t[2 * W + b];
                 node = nd[bl] + (int64_t)b * g.nxn + a;
-                wk = t[a] * t[2 * W + b];
-                gxk = t[W + a] * t[2 * W + b];
-                gyk = t[a] * t[3 * W + b];
+                wk = Sx * Sy;
+                gxk = (W == 2 ? dSx[a] : t[W + a]) * Sy;
+                gyk = Sx * (W == 2 ? dSy[b] : t[3 * W + b]);
             } else {
                 node = nd[k];
                 wk = buf[k];

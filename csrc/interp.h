@@ -14,10 +14,10 @@
 #endif
 
 /* Bilinear hats of the cell holding (x, y), scaled by wt, as one 2 x 2
- * tensor-product block: lower-left node, and Sx, dSx, Sy, dSy with the
- * weight in the y factors.  Returns 1 if the cell's nodes are outside the
- * padded grid; (*ci, *cj) is the cell (padded indices).  With wt = 1 these
- * are MPM's weights bit for bit. */
+ * tensor-product block: lower-left node, and Sx[2], Sy[2] with the weight
+ * in the y factors (the gradients are constants, MPM_TP_BLOCK).  Returns 1
+ * if the cell's nodes are outside the padded grid; (*ci, *cj) is the cell
+ * (padded indices).  With wt = 1 these are MPM's weights bit for bit. */
 MPM_INLINE int hat_block(const mpm_grid *g, double x, double y, double wt, int32_t *node,
                          double *t, int64_t *ci, int64_t *cj)
 {
@@ -25,18 +25,14 @@ MPM_INLINE int hat_block(const mpm_grid *g, double x, double y, double wt, int32
     const double fu = floor(u), fv = floor(v);
     if (!(fu >= 0.0 && fu <= (double)(g->nxn - 2) && fv >= 0.0 && fv <= (double)(g->nyn - 2)))
         return 1;
-    const double a = u - fu, b = v - fv, ih = g->inv_h * wt;
+    const double a = u - fu, b = v - fv;
     *ci = (int64_t)fu;
     *cj = (int64_t)fv;
     *node = (int32_t)(*cj * g->nxn + *ci);
     t[0] = 1.0 - a;
     t[1] = a;
-    t[2] = -g->inv_h;
-    t[3] = g->inv_h;
-    t[4] = (1.0 - b) * wt;
-    t[5] = b * wt;
-    t[6] = -ih;
-    t[7] = ih;
+    t[2] = (1.0 - b) * wt;
+    t[3] = b * wt;
     return 0;
 }
 
@@ -110,7 +106,8 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
             const double dx0 = lx * d->gp_xi[q][0], dy0 = ly * d->gp_xi[q][1];
             const double xg = x + (F[0] * dx0 + F[1] * dy0);
             const double yg = y + (F[2] * dx0 + F[3] * dy0);
-            if (hat_block(g, xg, yg, d->gp_w[q], node + q, wbuf + 8 * q, &ci, &cj)) return 1;
+            if (hat_block(g, xg, yg, d->gp_w[q], node + q, wbuf + MPM_TP_VALS(2) * q, &ci, &cj))
+                return 1;
             const int lo_x = (int)(hx - ci), hi_x = (int)(ci + 1 - hx);
             const int lo_y = (int)(hy - cj), hi_y = (int)(cj + 1 - hy);
             if (lo_x > reach[0]) reach[0] = lo_x;

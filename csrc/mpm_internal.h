@@ -18,6 +18,8 @@
  * tiles of one colour (2 x 2 colouring) never write the same node while the
  * stencil reach (lower + upper, in nodes) is at most MPM_TILE. */
 #define MPM_TILE 8
+/* Stored doubles per tensor-product block of width W (see MPM_TP_BLOCK). */
+#define MPM_TP_VALS(W) ((W) == 2 ? 4 : 4 * (W))
 /* Fixed particle ranges of the parallel tile sort (step.c). */
 #define MPM_SORT_CHUNKS 8
 #define MPM_ERRLEN 640
@@ -294,7 +296,8 @@ struct mpm_sim {
     /* Stencils, particle-major.  Tensor-product schemes (interp.tp = W,
      * interp.nb = B blocks of W x W nodes): block b of particle p has its
      * lower-left node at sn[p * B + b] and its factors at sw[(p * B + b) *
-     * 4W ..] = Sx[W], dSx[W], Sy[W], dSy[W].  General schemes: sn[p * K + k]
+     * MPM_TP_VALS(W) ..]: Sx[W], dSx[W], Sy[W], dSy[W] for W = 3, Sx[2], Sy[2]
+     * for W = 2 (constant gradients, transfer.h).  General schemes: sn[p * K + k]
      * = node of entry k, sw[p * 3K ..] = w[K], dN/dx[K], dN/dy[K]. */
     int32_t *sn;
     double *sw;

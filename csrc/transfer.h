@@ -23,6 +23,30 @@
     default: fn(__VA_ARGS__, 0, (int)(s)->K); break;              \
     }
 
+/* Tensor-product stencils (W = 2: MPM and each Gauss point, W = 3: uGIMP).
+ * Block bl of particle p has W x W nodes from node sn[p * nb + bl] (rows of
+ * nxn nodes) and the 1D factors Sx[W], dSx[W], Sy[W], dSy[W], with
+ * N_ip = Sx Sy, dN_ip/dx = dSx Sy and dN_ip/dy = Sx dSy.  For W = 3 all
+ * four are stored (MPM_TP_VALS = 12 per block); for W = 2 only Sx and Sy
+ * (4 per block): the hat gradients are the constants dSx = (-1, 1) / h and
+ * dSy = (-1, 1) w_b / h with the block's Gauss weight w_b (1 for MPM),
+ * computed here exactly as the stencil fill would (interp.h, hat_block).
+ * Every sum over a block is taken row by row: the x factors combine the
+ * nodes of a row, the row's y factor scales the result.  That halves the
+ * products of the entry-by-entry form, and each node's values are combined
+ * as one short vector (node-major fields).  NB = K / W^2 blocks. */
+#define MPM_TP_BLOCK(s, p, W, NB, bl)                                                \
+    const int32_t nxn_ = (int32_t)(s)->g.nxn;                                        \
+    const double *restrict t_ = (s)->sw + ((size_t)(p) * (NB) + (bl)) * MPM_TP_VALS(W); \
+    const double ih_ = (s)->g.inv_h, ihw_ = ih_ * (s)->interp.gp_w[(W) == 2 ? (bl) : 0]; \
+    const double dx_[2] = {-ih_, ih_}, dy_[2] = {-ihw_, ihw_};                       \
+    const double *restrict Sx = t_;                                                  \
+    const double *restrict dSx = (W) == 2 ? dx_ : t_ + (W);                          \
+    const double *restrict Sy = (W) == 2 ? t_ + 2 : t_ + 2 * (W);                    \
+    const double *restrict dSy = (W) == 2 ? dy_ : t_ + 3 * (W);                      \
+    const size_t b_ = (size_t)(s)->sn[(size_t)(p) * (NB) + (bl)];                    \
+    (void)Sx; (void)dSx; (void)Sy; (void)dSy; (void)nxn_
+
 /* Visit the stencil entries of particle p, binding nd (padded node index),
  * w (N_ip), gx, gy (dN_ip/dx, dN_ip/dy) in the body.  The order is the
  * same for tensor-product blocks (block by block, rows of nodes, x
@@ -40,16 +64,14 @@
             }                                                                             \
         } else {                                                                          \
             const int nb_ = (W) ? (K) / ((W) * (W)) : 0;                                  \
-            const int32_t enx_ = (int32_t)(s)->g.nxn;                                     \
             for (int bl_ = 0; bl_ < nb_; bl_++) {                                         \
-                const int32_t eb_ = (s)->sn[(size_t)(p) * nb_ + bl_];                     \
-                const double *restrict et_ = (s)->sw + ((size_t)(p) * nb_ + bl_) * 4 * (W); \
+                MPM_TP_BLOCK(s, p, W, nb_, bl_);                                          \
                 for (int jb_ = 0; jb_ < (W); jb_++)                                       \
                     for (int ia_ = 0; ia_ < (W); ia_++) {                                 \
-                        const int32_t nd = eb_ + jb_ * enx_ + ia_;                        \
-                        const double w = et_[ia_] * et_[2 * (W) + jb_];                   \
-                        const double gx = et_[(W) + ia_] * et_[2 * (W) + jb_];            \
-                        const double gy = et_[ia_] * et_[3 * (W) + jb_];                  \
+                        const int32_t nd = (int32_t)b_ + jb_ * nxn_ + ia_;                \
+                        const double w = Sx[ia_] * Sy[jb_];                               \
+                        const double gx = dSx[ia_] * Sy[jb_];                             \
+                        const double gy = Sx[ia_] * dSy[jb_];                             \
                         (void)w; (void)gx; (void)gy;                                      \
                         __VA_ARGS__                                                       \
                     }                                                                     \
@@ -155,22 +177,6 @@ static inline double mpm_det2(const double *F, int64_t n, int64_t p)
 {
     return F[p] * F[3 * n + p] - F[n + p] * F[2 * n + p];
 }
-
-/* Tensor-product stencils (W = 2: MPM and each Gauss point, W = 3: uGIMP).
- * Block bl of particle p has W x W nodes from node sn[p * nb + bl] (rows of
- * nxn nodes) and the 1D factors Sx[W], dSx[W], Sy[W], dSy[W] in sw, with
- * N_ip = Sx Sy, dN_ip/dx = dSx Sy and dN_ip/dy = Sx dSy.  Every sum over a
- * block is taken row by row: the x factors combine the nodes of a row, the
- * row's y factor scales the result.  That halves the products of the
- * entry-by-entry form, and each node's values are combined as one short
- * vector (node-major fields).  NB = K / W^2 blocks. */
-#define MPM_TP_BLOCK(s, p, W, NB, bl)                                                \
-    const int32_t nxn_ = (int32_t)(s)->g.nxn;                                        \
-    const double *restrict t_ = (s)->sw + ((size_t)(p) * (NB) + (bl)) * 4 * (W);     \
-    const double *restrict Sx = t_, *restrict dSx = t_ + (W);                        \
-    const double *restrict Sy = t_ + 2 * (W), *restrict dSy = t_ + 3 * (W);          \
-    const size_t b_ = (size_t)(s)->sn[(size_t)(p) * (NB) + (bl)];                    \
-    (void)Sx; (void)dSx; (void)Sy; (void)dSy
 
 /* acc[c] = sum_i N_ip val_i[c], c < 4, for val with 4 values per node. */
 MPM_INLINE void mpm_interp4(const mpm_sim *s, int64_t p, const double *restrict val,
