@@ -21,8 +21,7 @@ mpm_status mpm_sim_drive(mpm_ctx *ctx, mpm_sim *s, const double *L, int64_t n_st
             mpm_fault mine = {-1, MPM_OK};
 #pragma omp for schedule(static)
             for (int64_t p = 0; p < n; p++) {
-                double Jn;
-                const int st = mpm_constitutive(s, p, Lc, &Jn);
+                const int st = mpm_constitutive(s, p, Lc, NULL);
                 if (st != MPM_OK) mpm_fault_merge(&mine, (mpm_fault){p, st});
             }
 #pragma omp critical(mpm_fault_drive)

@@ -49,8 +49,7 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, int restencil, 
     if (with_stress) {
         double L[4];
         mpm_gather_L(s, p, aw + 2, 4, L, W, K); /* (wx, wy) of aw */
-        double Jn;
-        const int st = mpm_constitutive(s, p, L, &Jn);
+        const int st = mpm_constitutive(s, p, L, NULL);
         if (st != MPM_OK) mpm_fault_merge(&r->fault, (mpm_fault){p, st});
     }
     if (restencil && mpm_bin_stencil(s, p, &r->moved, r->reach)) r->lost = 1;
@@ -83,8 +82,7 @@ MPM_INLINE void stress_k(mpm_sim *s, int64_t p, mpm_fault *fault, const int W, c
 {
     double L[4];
     mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, L, W, K);
-    double Jn;
-    const int st = mpm_constitutive(s, p, L, &Jn);
+    const int st = mpm_constitutive(s, p, L, NULL);
     if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
 }
 

@@ -113,20 +113,23 @@ static inline void mpm_colour_share(const mpm_sim *s, int c, int64_t *k0, int64_
  * threads without atomics, and every node receives its contributions in
  * the same order (colour, tile, particle index) for any thread count.
  * Must run inside a parallel region; `p` is the particle in the body. */
-#define MPM_FOR_COLOURED(s, ...)                                                     \
+#define MPM_FOR_COLOURED_TILES(s, ...)                                               \
     for (int c_ = 0; c_ < 4; c_++) {                                                \
         int64_t k0_, k1_;                                                           \
         mpm_colour_share(s, c_, &k0_, &k1_);                                        \
-        const int64_t *tl_ = (s)->ctiles[c_];                                       \
         for (int64_t k_ = k0_; k_ < k1_; k_++) {                                    \
-            const int64_t t_ = tl_[k_];                                             \
-            for (int64_t q_ = (s)->tile_start[t_]; q_ < (s)->tile_start[t_ + 1]; q_++) { \
-                const int64_t p = (s)->perm[q_];                                    \
-                __VA_ARGS__                                                         \
-            }                                                                       \
+            const int64_t t_ = (s)->ctiles[c_][k_];                                 \
+            __VA_ARGS__                                                             \
         }                                                                           \
         _Pragma("omp barrier")                                                      \
     }
+#define MPM_FOR_COLOURED(s, ...)                                                     \
+    MPM_FOR_COLOURED_TILES(s, {                                                     \
+        for (int64_t q_ = (s)->tile_start[t_]; q_ < (s)->tile_start[t_ + 1]; q_++) { \
+            const int64_t p = (s)->perm[q_];                                        \
+            __VA_ARGS__                                                             \
+        }                                                                           \
+    })
 
 /* The particle loops of a pass with the kernel fn(s, p, args..., W, K)
  * inside, one loop per stencil shape (MPM_SWITCH_STENCIL(s,
@@ -139,17 +142,11 @@ static inline void mpm_colour_share(const mpm_sim *s, int c, int64_t *k0, int64_
  * the particles perm[q0 .. q1) of one tile, at most MPM_BATCH at a time. */
 #define MPM_BATCH 64
 #define MPM_COLOURED_BATCH(s, fn, ...)                                               \
-    for (int c_ = 0; c_ < 4; c_++) {                                                \
-        int64_t k0_, k1_;                                                           \
-        mpm_colour_share(s, c_, &k0_, &k1_);                                        \
-        const int64_t *tl_ = (s)->ctiles[c_];                                       \
-        for (int64_t k_ = k0_; k_ < k1_; k_++) {                                    \
-            const int64_t t_ = tl_[k_], e_ = (s)->tile_start[t_ + 1];               \
-            for (int64_t q_ = (s)->tile_start[t_]; q_ < e_; q_ += MPM_BATCH)         \
-                fn(s, q_, q_ + MPM_BATCH < e_ ? q_ + MPM_BATCH : e_, __VA_ARGS__);   \
-        }                                                                           \
-        _Pragma("omp barrier")                                                      \
-    }
+    MPM_FOR_COLOURED_TILES(s, {                                                     \
+        const int64_t e_ = (s)->tile_start[t_ + 1];                                 \
+        for (int64_t q_ = (s)->tile_start[t_]; q_ < e_; q_ += MPM_BATCH)             \
+            fn(s, q_, q_ + MPM_BATCH < e_ ? q_ + MPM_BATCH : e_, __VA_ARGS__);       \
+    })
 #define MPM_PARTICLE_LOOP(s, fn, ...)                                   \
     do {                                                                \
         const int64_t np_ = (s)->p.n;                                   \
@@ -304,8 +301,11 @@ MPM_INLINE void mpm_gather_L(const mpm_sim *s, int64_t p, const double *restrict
 
 /* F and stress update of particle p from its velocity gradient L (row-major):
  * F <- (I + dt L) F (seed Eqs. 20-23), trial stress and return by the
- * material (Eqs. 24-26), objective push-forward (Eq. 27).  *Jnew = det F
- * of the updated F (valid when F was updated: J > 0). */
+ * material (Eqs. 24-26), objective push-forward (Eq. 27).  *Jnew (if not
+ * NULL) = det F of the updated F (valid when F was updated: J > 0).
+ * mpm_elastic_run repeats the elastic case as one loop over particles (the
+ * compiler vectorises it only with the operations written out in the loop;
+ * with them in shared helpers it did not): keep the two in step. */
 MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4], double *Jnew)
 {
     mpm_particles *P = &s->p;
@@ -319,7 +319,7 @@ MPM_INLINE int mpm_constitutive(mpm_sim *s, int64_t p, const double L[4], double
     const double g21 = d21 * f11 + d22 * f21, g22 = d21 * f12 + d22 * f22;
     const double J = g11 * g22 - g12 * g21;
     if (!(J > 0.0)) return isfinite(J) ? MPM_EJACOBIAN : MPM_ENONFINITE;
-    *Jnew = J;
+    if (Jnew) *Jnew = J;
     F[p] = g11;
     F[n + p] = g12;
     F[2 * n + p] = g21;

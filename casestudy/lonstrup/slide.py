@@ -331,40 +331,44 @@ def find_trigger(settled, p=None, log=None):
         (density, largest clay displacement [m], slid, seconds), ``wall``.
     """
     p = p or Params()
-    w0 = _time.perf_counter()
-    trials = []
 
     def trial(rho):
         r = run(settled, p, rho, t_end=p.T_short, stop=False)
+        d = float(r.history["disp_clay"].max())
         ok = slid(r, p)
-        trials.append((float(rho), float(r.history["disp_clay"].max()), ok, r.wall))
+        msg = (f"largest clay displacement {d:6.3f} m in {p.T_short:g} s -> "
+               f"{'slides' if ok else 'stands'}")
+        return ok, d, r, msg
+
+    return _search(trial, *map(float, p.bracket), p.tol, "find_trigger", "slides",
+                   f"largest clay displacement > {threshold(p):g} m within {p.T_short:g} s", log)
+
+
+def _search(trial, lo, hi, tol, name, what, criterion, log=None):
+    """Bisect the density bracket [lo, hi] until hi - lo <= tol, both ends
+    checked first.  trial(rho) -> (passes, measured value, run, log text),
+    True above the threshold.  Returns the dict of find_trigger."""
+    w0 = _time.perf_counter()
+    trials = []
+
+    def test(rho):
+        ok, value, r, msg = trial(rho)
+        trials.append((float(rho), value, ok, r.wall))
         if log:
-            log(f"  rho = {rho:7.1f} kg/m^3: largest clay displacement "
-                f"{r.history['disp_clay'].max():6.3f} m in {p.T_short:g} s -> "
-                f"{'slides' if ok else 'stands'}" + (f" ({r.failure})" if r.failure else ""))
+            log(f"  rho = {rho:7.1f} kg/m^3: {msg}" + (f" ({r.failure})" if r.failure else ""))
         return ok
 
-    lo, hi = _bisect(trial, *map(float, p.bracket), p.tol, "find_trigger", "slides")
-    return {"density": hi, "bracket": (lo, hi), "trials": trials,
-            "wall": _time.perf_counter() - w0, "criterion":
-            f"largest clay displacement > {threshold(p):g} m within {p.T_short:g} s",
-            "tol": p.tol}
-
-
-def _bisect(trial, lo, hi, tol, name, what):
-    """Bisect the density bracket [lo, hi] until hi - lo <= tol, where
-    trial(rho) is True above the threshold; both ends are checked first.
-    Returns the final (lo, hi)."""
-    if trial(lo):
+    if test(lo):
         raise RuntimeError(f"{name}: at the low end {lo} of the bracket the criterion "
                            f"is already met ({what})")
-    if not trial(hi):
+    if not test(hi):
         raise RuntimeError(f"{name}: at the high end {hi} of the bracket the criterion "
                            f"is not met ({what})")
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if trial(mid) else (mid, hi)
-    return lo, hi
+        lo, hi = (lo, mid) if test(mid) else (mid, hi)
+    return {"density": hi, "bracket": (lo, hi), "trials": trials,
+            "wall": _time.perf_counter() - w0, "criterion": criterion, "tol": tol}
 
 
 def reached_beach(r, p):
@@ -392,26 +396,18 @@ def find_runout(settled, p=None, lo=None, log=None):
         of the trial [m], reached, seconds).
     """
     p = p or Params()
-    w0 = _time.perf_counter()
-    trials = []
 
     def trial(rho):
         r = run(settled, p, rho, t_end=p.T_beach, stop=False)
-        ok = reached_beach(r, p)
         front = float(np.nanmin(r.history["clay_front"]))
-        trials.append((float(rho), front, ok, r.wall))
-        if log:
-            log(f"  rho = {rho:7.1f} kg/m^3: clay front (1st percentile) {front:6.1f} m by "
-                f"{p.T_beach:g} s -> {'on the beach' if ok else 'not on the beach'}"
-                + (f" ({r.failure})" if r.failure else ""))
-        return ok
+        ok = reached_beach(r, p)
+        msg = (f"clay front (1st percentile) {front:6.1f} m by {p.T_beach:g} s -> "
+               f"{'on the beach' if ok else 'not on the beach'}")
+        return ok, front, r, msg
 
-    lo, hi = _bisect(trial, float(p.bracket[0] if lo is None else lo), float(p.bracket[1]),
-                     p.runout_tol, "find_runout", "reaches the beach")
-    return {"density": hi, "bracket": (lo, hi), "trials": trials,
-            "wall": _time.perf_counter() - w0, "criterion":
-            f"clay front (1st percentile) seaward of the toe by {p.T_beach:g} s",
-            "tol": p.runout_tol}
+    return _search(trial, float(p.bracket[0] if lo is None else lo), float(p.bracket[1]),
+                   p.runout_tol, "find_runout", "reaches the beach",
+                   f"clay front (1st percentile) seaward of the toe by {p.T_beach:g} s", log)
 
 
 def final_state(r):
