@@ -126,8 +126,13 @@ mpm_status mpm_grid_init(mpm_ctx *ctx, mpm_grid *g, const mpm_grid_spec *spec)
     return MPM_OK;
 }
 
-/* Zero the nodal fields of field nf on one node tile. */
-static void tile_clear(const mpm_grid *g, mpm_nodal *nf, int64_t t)
+/* Zero the nodal fields of field nf on one node tile: the scattered sums
+ * (mass, momentum, force, contact sums), and with `all` the velocities
+ * too.  A tile active in consecutive steps needs only the sums cleared:
+ * the grid passes write v and aw on every node of an active tile
+ * (field_velocity, node_update), and a tile that falls inactive is
+ * cleared whole, so that nodes out of reach read zero. */
+static void tile_clear(const mpm_grid *g, mpm_nodal *nf, int64_t t, int all)
 {
     int64_t i0, i1, j0, j1;
     mpm_tile_range(g, t, &i0, &i1, &j0, &j1);
@@ -136,10 +141,11 @@ static void tile_clear(const mpm_grid *g, mpm_nodal *nf, int64_t t)
         const size_t n0 = (size_t)(j * g->nxn + i0);
         memset(nf->mp + 4 * n0, 0, 4 * w);
         memset(nf->f + 2 * n0, 0, 2 * w);
-        memset(nf->v + 2 * n0, 0, 2 * w);
-        memset(nf->aw + 4 * n0, 0, 4 * w);
         if (nf->cs) memset(nf->cs + MPM_NCS * n0, 0, MPM_NCS * w);
-        if (nf == &g->all) memset(g->fi + 2 * n0, 0, 2 * w);
+        if (all) {
+            memset(nf->v + 2 * n0, 0, 2 * w);
+            memset(nf->aw + 4 * n0, 0, 4 * w);
+        }
     }
 }
 
@@ -173,12 +179,12 @@ void mpm_grid_activate(const mpm_grid *g, mpm_nodal *nf, const int64_t *ptiles, 
     for (int64_t k = 0; k < nf->n_prev; k++) {
         const int64_t t = nf->prev[k];
         if (nf->tile_on[t] == 2) {
-            tile_clear(g, nf, t);
+            tile_clear(g, nf, t, 1);
             nf->tile_on[t] = 0;
         }
     }
 #pragma omp parallel for schedule(static) num_threads(nthreads)
-    for (int64_t k = 0; k < na; k++) tile_clear(g, nf, nf->active[k]);
+    for (int64_t k = 0; k < na; k++) tile_clear(g, nf, nf->active[k], 0);
 }
 
 /* Nodal velocity of node n (padded column i, row j) of field nf with the

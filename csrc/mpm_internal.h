@@ -22,6 +22,8 @@
 #define MPM_TP_VALS(W) ((W) == 2 ? 4 : 4 * (W))
 /* Fixed particle ranges of the parallel tile sort (step.c). */
 #define MPM_SORT_CHUNKS 8
+/* Listed tile of a particle not yet listed (far outside any grid). */
+#define MPM_UNLISTED (-(1 << 24))
 #define MPM_ERRLEN 640
 #define MPM_MAX_GAUSS 4
 #define MPM_MAX_PARAMS 16
@@ -283,7 +285,13 @@ struct mpm_sim {
     double time;
     int64_t step;
     /* per-step work arrays */
-    int64_t *ptile;           /* tile of each particle's home cell */
+    /* Tile in which each particle is listed (tile x at [p], y at [n + p]):
+     * its home cell's tile when listed, kept while the home cell stays
+     * within `slack` cells of that tile (transfer.h, mpm_bin_stencil), so
+     * the particles are sorted again only when one drifts further. */
+    int32_t *ptile;
+    int slack;                /* cells a listed particle may drift out of its tile */
+    int listed;               /* 0: list every particle in its home tile (step.c) */
     int64_t *perm;            /* particles sorted by tile (stable) */
     int64_t *tile_start;      /* ntiles + 1 offsets into perm */
     int64_t *tile_count;
@@ -302,11 +310,12 @@ struct mpm_sim {
     int32_t *sn;
     double *sw;
     int serial;               /* this step runs the coloured loops serially */
-    int stencil_valid;        /* sn/sw/sgx/sgy and ptile match the current positions and F */
-    int tiles_changed;        /* some particle changed tile since the last sort */
+    int stencil_valid;        /* sn/sw/sgx/sgy match the current positions and F, ptile lists them */
+    int tiles_changed;        /* some particle changed listed tile since the last sort */
     int sorted;               /* perm and tile lists are valid for ptile */
     int reach[4];             /* stencil reach measured with the stencils in sn */
     int dilate;               /* tiles activated around a particle tile this step */
+    int fi_set;               /* g.fi holds the internal force of mpm_sim_map */
     int cut_pending;          /* a point reached its cut-off void ratio in this step */
     double dt;                /* time step of the current step [s] */
     double dt_cap;            /* > 0: the next step is at most this long (run to t_end) */

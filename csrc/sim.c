@@ -110,7 +110,7 @@ mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
     if (st == MPM_OK) st = stencil_alloc(ctx, s, &d);
     if (st == MPM_OK) {
         const size_t N = (size_t)n_particles, T = (size_t)s->g.ntiles;
-        s->ptile = malloc(N * sizeof(int64_t));
+        s->ptile = malloc(2 * N * sizeof(int32_t));
         s->perm = malloc(N * sizeof(int64_t));
         s->tile_start = malloc((T + 1) * sizeof(int64_t));
         s->tile_count = malloc(MPM_SORT_CHUNKS * T * sizeof(int64_t));
@@ -121,7 +121,8 @@ mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
             st = MPM_FAIL(ctx, MPM_ENOMEM, -1, -1, "cannot allocate work arrays for %lld particles",
                           (long long)n_particles);
         else {
-            for (size_t i = 0; i < N; i++) s->ptile[i] = -1;
+            /* far outside the grid: every particle is listed at the first step */
+            for (size_t i = 0; i < 2 * N; i++) s->ptile[i] = MPM_UNLISTED;
             /* colour c's tiles are at most ceil(ntx/2) * ceil(nty/2) */
             const size_t q = T / 4 + (size_t)s->g.ntx + (size_t)s->g.nty + 1;
             free(s->ctiles[0]);

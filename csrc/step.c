@@ -43,18 +43,39 @@ static mpm_status fault_status(mpm_ctx *ctx, const mpm_sim *s, mpm_fault f, cons
  * particles are counted and placed in MPM_SORT_CHUNKS fixed index ranges,
  * in parallel; the order (tile, then particle index) is the serial one for
  * any thread count. */
+static inline int64_t listed_tile(const mpm_sim *s, int64_t p)
+{
+    return (int64_t)s->ptile[s->p.n + p] * s->g.ntx + s->ptile[p];
+}
+
+/* List every particle in the tile of its home cell (positions inside the
+ * grid, as checked by mpm_bin_stencil). */
+static void list_exactly(mpm_sim *s)
+{
+    const mpm_grid *g = &s->g;
+    const int64_t n = s->p.n;
+    const double *restrict pos = s->p.pos;
+    int32_t *restrict pt = s->ptile;
+#pragma omp parallel for schedule(static) num_threads(s->nthreads)
+    for (int64_t p = 0; p < n; p++) {
+        const int64_t hx = (int64_t)floor((pos[p] - g->ox) * g->inv_h) + MPM_PAD;
+        const int64_t hy = (int64_t)floor((pos[n + p] - g->oy) * g->inv_h) + MPM_PAD;
+        pt[p] = (int32_t)(hx / MPM_TILE);
+        pt[n + p] = (int32_t)(hy / MPM_TILE);
+    }
+}
+
 static void sort_by_tile(mpm_sim *s)
 {
     mpm_grid *g = &s->g;
     const int64_t n = s->p.n, T = g->ntiles;
-    const int64_t *restrict ptile = s->ptile;
     int64_t *restrict cnt = s->tile_count; /* MPM_SORT_CHUNKS x T */
 #pragma omp parallel for schedule(static) num_threads(s->nthreads)
     for (int c = 0; c < MPM_SORT_CHUNKS; c++) {
         int64_t *restrict k = cnt + (size_t)c * (size_t)T;
         memset(k, 0, (size_t)T * sizeof(int64_t));
         const int64_t p1 = n * (c + 1) / MPM_SORT_CHUNKS;
-        for (int64_t p = n * c / MPM_SORT_CHUNKS; p < p1; p++) k[ptile[p]]++;
+        for (int64_t p = n * c / MPM_SORT_CHUNKS; p < p1; p++) k[listed_tile(s, p)]++;
     }
     int64_t acc = 0;
     s->n_ptiles = 0;
@@ -86,7 +107,7 @@ static void sort_by_tile(mpm_sim *s)
     for (int c = 0; c < MPM_SORT_CHUNKS; c++) {
         int64_t *restrict k = cnt + (size_t)c * (size_t)T;
         const int64_t p1 = n * (c + 1) / MPM_SORT_CHUNKS;
-        for (int64_t p = n * c / MPM_SORT_CHUNKS; p < p1; p++) s->perm[k[ptile[p]]++] = p;
+        for (int64_t p = n * c / MPM_SORT_CHUNKS; p < p1; p++) s->perm[k[listed_tile(s, p)]++] = p;
     }
     if (s->ct.enabled) {
         /* which bodies have particles in each tile (contact.c) */
@@ -154,7 +175,23 @@ mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
     double t1 = mpm_wtime();
     s->timing.seconds[PH_STENCIL] += t1 - t0;
 
-    /* Stable counting sort by tile, skipped while no particle changed tile. */
+    /* A particle listed in a tile has its home cell within `slack` cells of
+     * it, so its nodes lie within the reach plus the slack of the tile.
+     * The slack is half of what the colouring leaves (MPM: 3 cells, uGIMP:
+     * 1), and is set anew, with every particle listed in its home tile,
+     * when the reach grows into it (schemes whose reach depends on F). */
+    const int span = reach[0] + reach[1] > reach[2] + reach[3] ? reach[0] + reach[1]
+                                                               : reach[2] + reach[3];
+    if (!s->listed || span + 2 * s->slack > MPM_TILE) {
+        s->slack = span < MPM_TILE ? (MPM_TILE - span) / 2 : 0;
+        list_exactly(s);
+        s->listed = 1;
+        s->tiles_changed = 1;
+    }
+    for (int k = 0; k < 4; k++) reach[k] += s->slack;
+
+    /* Stable counting sort by listed tile, skipped while no particle
+     * changed listed tile. */
     if (!s->sorted || s->tiles_changed) sort_by_tile(s);
     s->serial = (reach[0] + reach[1] > MPM_TILE) || (reach[2] + reach[3] > MPM_TILE);
     if (s->serial) s->timing.serial_steps++;
@@ -282,6 +319,8 @@ mpm_status mpm_sim_map(mpm_ctx *ctx, mpm_sim *s)
         s->ct.multi = 1;
     }
     s->ct.fields_from_bodies = 0;
+    memset(s->g.fi, 0, 2 * (size_t)s->g.nnodes * sizeof(double));
+    s->fi_set = 1;
     mpm_p2g_internal_force(s);
     return MPM_OK;
 }
@@ -305,6 +344,11 @@ mpm_status mpm_sim_run(mpm_ctx *ctx, mpm_sim *s, const mpm_run_spec *run, int64_
               "max_energy_growth = %g must be 0 (off) or greater than 1",
               run->max_energy_growth);
     MPM_TRY(mpm_sim_check(ctx, s));
+    if (s->fi_set) {
+        /* the internal force of mpm_sim_map is not that of the steps */
+        memset(s->g.fi, 0, 2 * (size_t)s->g.nnodes * sizeof(double));
+        s->fi_set = 0;
+    }
     s->stencil_valid = 0; /* the caller may have changed the particles */
     s->sorted = 0;        /* (and their bodies) */
     mpm_energy e0;

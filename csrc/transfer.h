@@ -432,10 +432,11 @@ MPM_INLINE int mpm_elastic_run(mpm_sim *s, int64_t p0, int nq, const mpm_materia
     return -1;
 }
 
-/* Home tile and stencil of particle p at its current position and F.
- * Returns 0, or 1 if it (or its stencil) left the grid.  *moved is set when
- * the particle changed tile; r[] collects the reach (schemes whose reach
- * depends on F). */
+/* Stencil of particle p at its current position and F, and its listed
+ * tile.  Returns 0, or 1 if it (or its stencil) left the grid.  *moved is
+ * set when the particle is listed in a new tile (its home cell drifted more
+ * than s->slack cells out of the old one); r[] collects the reach from the
+ * home cell (schemes whose reach depends on F). */
 MPM_INLINE int mpm_bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
 {
     const mpm_grid *g = &s->g;
@@ -445,9 +446,13 @@ MPM_INLINE int mpm_bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
     const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
     if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
     const int64_t hx = (int64_t)cx + MPM_PAD, hy = (int64_t)cy + MPM_PAD;
-    const int64_t t = (int64_t)((uint64_t)hy / MPM_TILE) * g->ntx + (int64_t)((uint64_t)hx / MPM_TILE);
-    if (t != s->ptile[p]) {
-        s->ptile[p] = t;
+    /* still within `slack` cells of the tile it is listed in? */
+    int32_t *restrict pt = s->ptile;
+    const int64_t x0 = (int64_t)pt[p] * MPM_TILE, y0 = (int64_t)pt[n + p] * MPM_TILE;
+    const int64_t a = s->slack;
+    if (hx < x0 - a || hx >= x0 + MPM_TILE + a || hy < y0 - a || hy >= y0 + MPM_TILE + a) {
+        pt[p] = (int32_t)(hx / MPM_TILE);
+        pt[n + p] = (int32_t)(hy / MPM_TILE);
         *moved = 1;
     }
     double Fp[4] = {1.0, 0.0, 0.0, 1.0};
