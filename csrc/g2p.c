@@ -6,26 +6,23 @@
 /* Reduction of the per-thread results of a particle pass. */
 typedef struct {
     mpm_fault fault;
-    int lost, moved, reach[4];
     double smax; /* max c_p + |v_p| (automatic time step) */
 } pass_result;
 
 static void pass_merge(pass_result *into, const pass_result *r)
 {
     mpm_fault_merge(&into->fault, r->fault);
-    into->lost |= r->lost;
     if (r->smax > into->smax) into->smax = r->smax;
-    into->moved |= r->moved;
-    for (int k = 0; k < 4; k++)
-        if (r->reach[k] > into->reach[k]) into->reach[k] = r->reach[k];
 }
 
 /* v_p += dt sum a_i N_ip (FLIP), blended with sum v_i N_ip (PIC);
  * x_p += dt sum v_i N_ip with v_i = pi_i / m_i (corrected Eq. 30).
- * USL: then the stress update from the updated nodal velocities.  With
- * `restencil`, the next step's tile and stencil while the particle is in
- * cache (a particle that left the grid is reported by the next step). */
-MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, int restencil, pass_result *r,
+ * USL: then the stress update from the updated nodal velocities.  The
+ * next step's stencils are computed in a pass of their own (step.c): fused
+ * into this loop they cost more than the two loops apart (MPM 100k: 16.3
+ * against 6.3 + 6.5 ns per particle), the loop being too long for the
+ * out-of-order window to overlap consecutive particles. */
+MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, pass_result *r,
                          const int W, const int K)
 {
     const double *restrict aw = mpm_field_of(s, p)->aw;
@@ -52,29 +49,23 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, int restencil, 
         const int st = mpm_constitutive(s, p, L, NULL);
         if (st != MPM_OK) mpm_fault_merge(&r->fault, (mpm_fault){p, st});
     }
-    if (restencil && mpm_bin_stencil(s, p, &r->moved, r->reach)) r->lost = 1;
     if (s->solver.courant > 0.0) {
         const double sp = mpm_signal_speed(s, p);
         if (sp > r->smax) r->smax = sp;
     }
 }
 
-mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress, int restencil)
+mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
 {
-    pass_result all = {{-1, MPM_OK}, 0, 0, {0, 0, 0, 0}, 0.0};
+    pass_result all = {{-1, MPM_OK}, 0.0};
 #pragma omp parallel num_threads(s->nthreads)
     {
-        pass_result mine = {{-1, MPM_OK}, 0, 0, {0, 0, 0, 0}, 0.0};
-        MPM_SWITCH_STENCIL(s, MPM_PARTICLE_LOOP, s, update_k, with_stress, restencil, &mine);
+        pass_result mine = {{-1, MPM_OK}, 0.0};
+        MPM_SWITCH_STENCIL(s, MPM_PARTICLE_LOOP, s, update_k, with_stress, &mine);
 #pragma omp critical(mpm_g2p)
         pass_merge(&all, &mine);
     }
     s->smax = all.smax;
-    if (restencil && all.fault.p < 0 && !all.lost) {
-        s->stencil_valid = 1;
-        s->tiles_changed |= all.moved;
-        for (int k = 0; k < 4; k++) s->reach[k] = all.reach[k];
-    }
     return all.fault;
 }
 

@@ -287,7 +287,7 @@ struct mpm_sim {
     /* per-step work arrays */
     /* Tile in which each particle is listed (tile x at [p], y at [n + p]):
      * its home cell's tile when listed, kept while the home cell stays
-     * within `slack` cells of that tile (transfer.h, mpm_bin_stencil), so
+     * within `slack` cells of that tile (step.c, bin_stencil), so
      * the particles are sorted again only when one drifts further. */
     int32_t *ptile;
     int slack;                /* cells a listed particle may drift out of its tile */
@@ -310,10 +310,8 @@ struct mpm_sim {
     int32_t *sn;
     double *sw;
     int serial;               /* this step runs the coloured loops serially */
-    int stencil_valid;        /* sn/sw/sgx/sgy match the current positions and F, ptile lists them */
     int tiles_changed;        /* some particle changed listed tile since the last sort */
     int sorted;               /* perm and tile lists are valid for ptile */
-    int reach[4];             /* stencil reach measured with the stencils in sn */
     int dilate;               /* tiles activated around a particle tile this step */
     int fi_set;               /* g.fi holds the internal force of mpm_sim_map */
     int cut_pending;          /* a point reached its cut-off void ratio in this step */
@@ -395,9 +393,8 @@ void mpm_cutoff_apply(mpm_sim *s);
 int mpm_fields_in_use(const mpm_sim *s, mpm_nodal **out);
 
 /* Grid to particle (g2p.c). */
-/* Particle velocity and position update (USL: and the stress update).
- * `restencil`: also compute the next step's tiles and stencils. */
-mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress, int restencil);
+/* Particle velocity and position update (USL: and the stress update). */
+mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress);
 /* Velocity gradient from vx, vy, then F and stress update. */
 mpm_fault mpm_g2p_stress(mpm_sim *s);
 

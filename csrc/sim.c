@@ -152,7 +152,6 @@ mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *s, const mpm_solver_spec *s
     mpm_interp_def d;
     MPM_TRY(mpm_interp_setup(ctx, &d, solver->interp, solver->gauss_n));
     if (d.ni != s->interp.ni || d.nd != s->interp.nd) MPM_TRY(stencil_alloc(ctx, s, &d));
-    s->stencil_valid = 0;
     s->interp = d;
     s->solver = *solver;
     s->dt = solver->dt;

@@ -8,6 +8,41 @@
 
 enum { PH_BIN, PH_STENCIL, PH_P2G, PH_GRID, PH_G2P, PH_OTHER };
 
+/* Stencil of particle p at its current position and F, and its listed
+ * tile.  Returns 0, or 1 if it (or its stencil) left the grid.  *moved is
+ * set when the particle is listed in a new tile (its home cell drifted more
+ * than s->slack cells out of the old one); r[] collects the reach from the
+ * home cell (schemes whose reach depends on F). */
+MPM_INLINE int bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
+{
+    const mpm_grid *g = &s->g;
+    const mpm_particles *P = &s->p;
+    const int64_t n = P->n;
+    const double x = P->pos[p], y = P->pos[n + p];
+    const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
+    if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
+    const int64_t hx = (int64_t)cx + MPM_PAD, hy = (int64_t)cy + MPM_PAD;
+    /* still within `slack` cells of the tile it is listed in? */
+    int32_t *restrict pt = s->ptile;
+    const int64_t x0 = (int64_t)pt[p] * MPM_TILE, y0 = (int64_t)pt[n + p] * MPM_TILE;
+    const int64_t a = s->slack;
+    if (hx < x0 - a || hx >= x0 + MPM_TILE + a || hy < y0 - a || hy >= y0 + MPM_TILE + a) {
+        pt[p] = (int32_t)(hx / MPM_TILE);
+        pt[n + p] = (int32_t)(hy / MPM_TILE);
+        *moved = 1;
+    }
+    double Fp[4] = {1.0, 0.0, 0.0, 1.0};
+    if (s->interp.reach_lo < 0) {
+        Fp[0] = P->F[p];
+        Fp[1] = P->F[n + p];
+        Fp[2] = P->F[2 * n + p];
+        Fp[3] = P->F[3 * n + p];
+    }
+    return mpm_interp_fill(&s->interp, g, x, y, P->half0[p], P->half0[n + p], Fp, hx, hy,
+                           s->sn + (size_t)p * (size_t)s->interp.ni,
+                           s->sw + (size_t)p * (size_t)s->interp.nd, r);
+}
+
 static mpm_status fault_status(mpm_ctx *ctx, const mpm_sim *s, mpm_fault f, const char *phase)
 {
     const mpm_particles *P = &s->p;
@@ -49,7 +84,7 @@ static inline int64_t listed_tile(const mpm_sim *s, int64_t p)
 }
 
 /* List every particle in the tile of its home cell (positions inside the
- * grid, as checked by mpm_bin_stencil). */
+ * grid, as checked by bin_stencil). */
 static void list_exactly(mpm_sim *s)
 {
     const mpm_grid *g = &s->g;
@@ -136,41 +171,33 @@ mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
     const int64_t n = P->n;
     double t0 = mpm_wtime();
 
-    /* Home tile and stencil of every particle (weights and gradients once
-     * per particle per step, reused by every transfer of the step), unless
-     * the particle update of the previous step already computed them. */
-    if (!s->stencil_valid) {
-        mpm_fault fault = {-1, MPM_OK};
-        int reach[4] = {0, 0, 0, 0}, moved = 0;
+    /* Listed tile and stencil of every particle (weights and gradients once
+     * per particle per step, reused by every transfer of the step). */
+    mpm_fault fault = {-1, MPM_OK};
+    int reach[4] = {0, 0, 0, 0}, moved = 0;
 #pragma omp parallel num_threads(s->nthreads)
-        {
-            mpm_fault mine = {-1, MPM_OK};
-            int r[4] = {0, 0, 0, 0}, mv = 0;
+    {
+        mpm_fault mine = {-1, MPM_OK};
+        int r[4] = {0, 0, 0, 0}, mv = 0;
 #pragma omp for schedule(static)
-            for (int64_t p = 0; p < n; p++)
-                if (mpm_bin_stencil(s, p, &mv, r)) mpm_fault_merge(&mine, (mpm_fault){p, MPM_EBOUNDS});
+        for (int64_t p = 0; p < n; p++)
+            if (bin_stencil(s, p, &mv, r)) mpm_fault_merge(&mine, (mpm_fault){p, MPM_EBOUNDS});
 #pragma omp critical(mpm_reach)
-            {
-                mpm_fault_merge(&fault, mine);
-                moved |= mv;
-                for (int k = 0; k < 4; k++)
-                    if (r[k] > reach[k]) reach[k] = r[k];
-            }
+        {
+            mpm_fault_merge(&fault, mine);
+            moved |= mv;
+            for (int k = 0; k < 4; k++)
+                if (r[k] > reach[k]) reach[k] = r[k];
         }
-        if (fault.p >= 0) {
-            s->sorted = 0;
-            return fault_status(ctx, s, fault, "binning and the stencil computation");
-        }
-        for (int k = 0; k < 4; k++) s->reach[k] = reach[k];
-        s->tiles_changed |= moved;
     }
-    s->stencil_valid = 0; /* consumed by this step */
-    int reach[4];
+    if (fault.p >= 0) {
+        s->sorted = 0;
+        return fault_status(ctx, s, fault, "binning and the stencil computation");
+    }
+    s->tiles_changed |= moved;
     if (s->interp.reach_lo >= 0) {
         reach[0] = reach[2] = s->interp.reach_lo;
         reach[1] = reach[3] = s->interp.reach_hi;
-    } else {
-        for (int k = 0; k < 4; k++) reach[k] = s->reach[k];
     }
     double t1 = mpm_wtime();
     s->timing.seconds[PH_STENCIL] += t1 - t0;
@@ -263,7 +290,7 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
         if (f.p >= 0) return fault_status(ctx, s, f, "the stress update");
         mpm_grid_update(s);
         lap(s, PH_GRID, &t);
-        f = mpm_g2p_update(s, 0, 1);
+        f = mpm_g2p_update(s, 0);
         lap(s, PH_G2P, &t);
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle update");
         break;
@@ -272,7 +299,7 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
         lap(s, PH_P2G, &t);
         mpm_grid_update(s);
         lap(s, PH_GRID, &t);
-        f = mpm_g2p_update(s, 1, 1);
+        f = mpm_g2p_update(s, 1);
         lap(s, PH_G2P, &t);
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle and stress update");
         break;
@@ -284,7 +311,7 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
         lap(s, PH_P2G, &t);
         mpm_grid_update(s);
         lap(s, PH_GRID, &t);
-        f = mpm_g2p_update(s, 0, 0);
+        f = mpm_g2p_update(s, 0);
         lap(s, PH_G2P, &t);
         if (f.p >= 0) return fault_status(ctx, s, f, "the particle update");
         mpm_grid_clear_momentum(s);
@@ -306,7 +333,6 @@ mpm_status mpm_sim_map(mpm_ctx *ctx, mpm_sim *s)
 {
     MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
     MPM_TRY(mpm_sim_check(ctx, s));
-    s->stencil_valid = 0;
     s->sorted = 0;
     MPM_TRY(mpm_step_prepare(ctx, s));
     mpm_p2g_mass_momentum(s, 1);
@@ -349,8 +375,7 @@ mpm_status mpm_sim_run(mpm_ctx *ctx, mpm_sim *s, const mpm_run_spec *run, int64_
         memset(s->g.fi, 0, 2 * (size_t)s->g.nnodes * sizeof(double));
         s->fi_set = 0;
     }
-    s->stencil_valid = 0; /* the caller may have changed the particles */
-    s->sorted = 0;        /* (and their bodies) */
+    s->sorted = 0; /* the caller may have changed the particles' bodies */
     mpm_energy e0;
     MPM_TRY(mpm_sim_energy(ctx, s, &e0));
     s->smax = 0.0; /* the particles may have changed */
@@ -404,7 +429,7 @@ mpm_status mpm_sim_run(mpm_ctx *ctx, mpm_sim *s, const mpm_run_spec *run, int64_
                     return MPM_OK;
                 }
             }
-            if (run->callback) s->stencil_valid = s->sorted = 0; /* it may change the particles */
+            if (run->callback) s->sorted = 0; /* it may change the particles' bodies */
             if (run->callback && run->callback(run->user, s->step, s->time) != 0)
                 return MPM_FAIL(ctx, MPM_EINTR, s->step, -1,
                                 "step %lld: the run callback asked to stop", (long long)s->step);

@@ -432,39 +432,4 @@ MPM_INLINE int mpm_elastic_run(mpm_sim *s, int64_t p0, int nq, const mpm_materia
     return -1;
 }
 
-/* Stencil of particle p at its current position and F, and its listed
- * tile.  Returns 0, or 1 if it (or its stencil) left the grid.  *moved is
- * set when the particle is listed in a new tile (its home cell drifted more
- * than s->slack cells out of the old one); r[] collects the reach from the
- * home cell (schemes whose reach depends on F). */
-MPM_INLINE int mpm_bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
-{
-    const mpm_grid *g = &s->g;
-    const mpm_particles *P = &s->p;
-    const int64_t n = P->n;
-    const double x = P->pos[p], y = P->pos[n + p];
-    const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
-    if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
-    const int64_t hx = (int64_t)cx + MPM_PAD, hy = (int64_t)cy + MPM_PAD;
-    /* still within `slack` cells of the tile it is listed in? */
-    int32_t *restrict pt = s->ptile;
-    const int64_t x0 = (int64_t)pt[p] * MPM_TILE, y0 = (int64_t)pt[n + p] * MPM_TILE;
-    const int64_t a = s->slack;
-    if (hx < x0 - a || hx >= x0 + MPM_TILE + a || hy < y0 - a || hy >= y0 + MPM_TILE + a) {
-        pt[p] = (int32_t)(hx / MPM_TILE);
-        pt[n + p] = (int32_t)(hy / MPM_TILE);
-        *moved = 1;
-    }
-    double Fp[4] = {1.0, 0.0, 0.0, 1.0};
-    if (s->interp.reach_lo < 0) {
-        Fp[0] = P->F[p];
-        Fp[1] = P->F[n + p];
-        Fp[2] = P->F[2 * n + p];
-        Fp[3] = P->F[3 * n + p];
-    }
-    return mpm_interp_fill(&s->interp, g, x, y, P->half0[p], P->half0[n + p], Fp, hx, hy,
-                           s->sn + (size_t)p * (size_t)s->interp.ni,
-                           s->sw + (size_t)p * (size_t)s->interp.nd, r);
-}
-
 #endif /* MPM_TRANSFER_H */
