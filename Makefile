@@ -9,7 +9,7 @@ STAMP   := $(VENV)/requirements.stamp
 SUDO    := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CC      := gcc
-WFLAGS  := -std=c99 -O3 -march=native -Wall -Wextra -Wpedantic -Werror -fPIC
+WFLAGS  := -std=c99 -O3 -march=native -fno-trapping-math -Wall -Wextra -Wpedantic -Werror -fPIC
 # gsl-config is looked up when a recipe runs, so `make setup lib` works on a
 # machine where setup has just installed GSL.
 GSL_CFLAGS = $(shell gsl-config --cflags)

@@ -60,8 +60,8 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
         gsl_integration_glfixed_table_free(t);
         for (int b = 0; b < gauss_n; b++)
             for (int a = 0; a < gauss_n; a++) {
-                d->gp_xi[d->ngp][0] = xi[a];
-                d->gp_xi[d->ngp][1] = xi[b];
+                d->gp_x[d->ngp] = xi[a];
+                d->gp_y[d->ngp] = xi[b];
                 d->gp_w[d->ngp] = 0.25 * wi[a] * wi[b];
                 d->ngp++;
             }

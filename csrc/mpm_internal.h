@@ -170,7 +170,8 @@ typedef struct {
     int64_t ni, nd;                     /* stored int32 and double values per particle */
     int reach_lo, reach_hi;             /* fixed reach in nodes, -1 if it depends on F */
     int ngp;                            /* Gauss points per particle */
-    double gp_xi[MPM_MAX_GAUSS * MPM_MAX_GAUSS][2];   /* reference coordinates in [-1, 1]^2 */
+    double gp_x[MPM_MAX_GAUSS * MPM_MAX_GAUSS];       /* reference coordinates in [-1, 1]^2 */
+    double gp_y[MPM_MAX_GAUSS * MPM_MAX_GAUSS];
     double gp_w[MPM_MAX_GAUSS * MPM_MAX_GAUSS];       /* weights, summing to 1 */
 } mpm_interp_def;
 

@@ -167,12 +167,11 @@ static void sort_by_tile(mpm_sim *s)
 
 mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
 {
-    mpm_particles *P = &s->p;
-    const int64_t n = P->n;
     double t0 = mpm_wtime();
 
     /* Listed tile and stencil of every particle (weights and gradients once
      * per particle per step, reused by every transfer of the step). */
+    const int64_t n = s->p.n;
     mpm_fault fault = {-1, MPM_OK};
     int reach[4] = {0, 0, 0, 0}, moved = 0;
 #pragma omp parallel num_threads(s->nthreads)
