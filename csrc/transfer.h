@@ -236,6 +236,30 @@ MPM_INLINE void mpm_tp_force(const mpm_sim *s, int64_t p, double *restrict f, do
                              const int K)
 {
     const int NB = K / (W * W);
+    if (W == 2) {
+        /* The hat gradients (-1, 1) / h and (-1, 1) w_b / h written out:
+         * V sigma / h once per particle, the weight once per block, a third
+         * fewer products than the general form below (rounding differs
+         * from it in the last bits; w_b = 1 keeps MPM and gauss1 equal). */
+        const double ih = s->g.inv_h, hx = sxx * ih, hxy = sxy * ih, hyy = syy * ih;
+        for (int bl = 0; bl < NB; bl++) {
+            MPM_TP_BLOCK(s, p, W, NB, bl);
+            const double w = s->interp.gp_w[bl], cx = hxy * w, cy = hyy * w;
+            const double ax0 = mbx * Sx[0] + hx, ax1 = mbx * Sx[1] - hx;
+            const double ay0 = mby * Sx[0] + hxy, ay1 = mby * Sx[1] - hxy;
+            const double bx0 = cx * Sx[0], bx1 = cx * Sx[1], by0 = cy * Sx[0], by1 = cy * Sx[1];
+            double *restrict r0 = f + 2 * b_, *restrict r1 = f + 2 * (b_ + (size_t)nxn_);
+            r0[0] += Sy[0] * ax0 + bx0;
+            r0[1] += Sy[0] * ay0 + by0;
+            r0[2] += Sy[0] * ax1 + bx1;
+            r0[3] += Sy[0] * ay1 + by1;
+            r1[0] += Sy[1] * ax0 - bx0;
+            r1[1] += Sy[1] * ay0 - by0;
+            r1[2] += Sy[1] * ax1 - bx1;
+            r1[3] += Sy[1] * ay1 - by1;
+        }
+        return;
+    }
     for (int bl = 0; bl < NB; bl++) {
         MPM_TP_BLOCK(s, p, W, NB, bl);
         double ax[3], ay[3], bx[3], by[3];
@@ -261,7 +285,28 @@ MPM_INLINE void mpm_gather_L(const mpm_sim *s, int64_t p, const double *restrict
                              double L[4], const int W, const int K)
 {
     double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0;
-    if (W) {
+    if (W == 2) {
+        /* constant hat gradients (as in mpm_tp_force): differences of
+         * node values, 1/h applied once at the end, w_b once per block */
+        const int NB = K / 4;
+        double gx[2] = {0.0, 0.0}, gy[2] = {0.0, 0.0};
+        for (int bl = 0; bl < NB; bl++) {
+            MPM_TP_BLOCK(s, p, W, NB, bl);
+            const double w = s->interp.gp_w[bl];
+            const double *restrict v0 = v + (size_t)vs * b_;
+            const double *restrict v1 = v + (size_t)vs * (b_ + (size_t)nxn_);
+            _Pragma("omp simd") for (int c = 0; c < 2; c++) {
+                gx[c] += Sy[0] * (v0[vs + c] - v0[c]) + Sy[1] * (v1[vs + c] - v1[c]);
+                gy[c] += w * ((Sx[0] * v1[c] + Sx[1] * v1[vs + c]) -
+                              (Sx[0] * v0[c] + Sx[1] * v0[vs + c]));
+            }
+        }
+        const double ih = s->g.inv_h;
+        l0 = ih * gx[0];
+        l2 = ih * gx[1];
+        l1 = ih * gy[0];
+        l3 = ih * gy[1];
+    } else if (W) {
         const int NB = K / (W * W);
         double gx[2] = {0.0, 0.0}, gy[2] = {0.0, 0.0};
         for (int bl = 0; bl < NB; bl++) {
