@@ -21,13 +21,16 @@
 MPM_INLINE int hat_block(const mpm_grid *g, double x, double y, double wt, int32_t *node,
                          double *t, int64_t *ci, int64_t *cj)
 {
-    const double u = (x - g->ox) * g->inv_h + MPM_PAD, v = (y - g->oy) * g->inv_h + MPM_PAD;
+    /* cell coordinates from the box origin, as the home cell's (step.c),
+     * so that the compiler computes them once for MPM */
+    const double u = (x - g->ox) * g->inv_h, v = (y - g->oy) * g->inv_h;
     const double fu = floor(u), fv = floor(v);
-    if (!(fu >= 0.0 && fu <= (double)(g->nxn - 2) && fv >= 0.0 && fv <= (double)(g->nyn - 2)))
+    if (!(fu >= -MPM_PAD && fu <= (double)(g->nxn - 2 - MPM_PAD) && fv >= -MPM_PAD &&
+          fv <= (double)(g->nyn - 2 - MPM_PAD)))
         return 1;
     const double a = u - fu, b = v - fv;
-    *ci = (int64_t)fu;
-    *cj = (int64_t)fv;
+    *ci = (int64_t)fu + MPM_PAD;
+    *cj = (int64_t)fv + MPM_PAD;
     *node = (int32_t)(*cj * g->nxn + *ci);
     t[0] = 1.0 - a;
     t[1] = a;
@@ -111,16 +114,16 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
         double tc[MPM_MAX_GAUSS * MPM_MAX_GAUSS], td[MPM_MAX_GAUSS * MPM_MAX_GAUSS];
         double cu[MPM_MAX_GAUSS * MPM_MAX_GAUSS], cv[MPM_MAX_GAUSS * MPM_MAX_GAUSS];
         const double ox = g->ox, oy = g->oy, ih = g->inv_h;
-        const double umax = (double)(g->nxn - 2), vmax = (double)(g->nyn - 2);
+        const double umax = (double)(g->nxn - 2 - MPM_PAD), vmax = (double)(g->nyn - 2 - MPM_PAD);
         const double *restrict gx = d->gp_x, *restrict gy = d->gp_y, *restrict gw = d->gp_w;
         int bad = 0;
         for (int q = 0; q < nq; q++) {
             const double dx0 = lx * gx[q], dy0 = ly * gy[q];
             const double xg = x + (F[0] * dx0 + F[1] * dy0);
             const double yg = y + (F[2] * dx0 + F[3] * dy0);
-            const double u = (xg - ox) * ih + MPM_PAD, v = (yg - oy) * ih + MPM_PAD;
+            const double u = (xg - ox) * ih, v = (yg - oy) * ih;
             const double fu = floor(u), fv = floor(v);
-            bad |= !((fu >= 0.0) & (fu <= umax) & (fv >= 0.0) & (fv <= vmax));
+            bad |= !((fu >= -MPM_PAD) & (fu <= umax) & (fv >= -MPM_PAD) & (fv <= vmax));
             const double a = u - fu, b = v - fv;
             ta[q] = 1.0 - a;
             tb[q] = a;
@@ -131,9 +134,9 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
         }
         if (bad) return 1;
         /* the reach from the extreme cells of the points (at least 0) */
-        double u0 = (double)hx, u1 = (double)(hx - 1), v0 = (double)hy, v1 = (double)(hy - 1);
+        double u0 = (double)(hx - MPM_PAD), u1 = u0 - 1.0, v0 = (double)(hy - MPM_PAD), v1 = v0 - 1.0;
         for (int q = 0; q < nq; q++) {
-            const int64_t ci = (int64_t)cu[q], cj = (int64_t)cv[q];
+            const int64_t ci = (int64_t)cu[q] + MPM_PAD, cj = (int64_t)cv[q] + MPM_PAD;
             node[q] = (int32_t)(cj * g->nxn + ci);
             double *t = wbuf + MPM_TP_VALS(2) * q;
             t[0] = ta[q];
@@ -145,8 +148,8 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
             v0 = cv[q] < v0 ? cv[q] : v0;
             v1 = cv[q] > v1 ? cv[q] : v1;
         }
-        const int lo_x = (int)(hx - (int64_t)u0), hi_x = (int)((int64_t)u1 + 1 - hx);
-        const int lo_y = (int)(hy - (int64_t)v0), hi_y = (int)((int64_t)v1 + 1 - hy);
+        const int lo_x = (int)(hx - MPM_PAD - (int64_t)u0), hi_x = (int)((int64_t)u1 + 1 + MPM_PAD - hx);
+        const int lo_y = (int)(hy - MPM_PAD - (int64_t)v0), hi_y = (int)((int64_t)v1 + 1 + MPM_PAD - hy);
         if (lo_x > reach[0]) reach[0] = lo_x;
         if (hi_x > reach[1]) reach[1] = hi_x;
         if (lo_y > reach[2]) reach[2] = lo_y;
