@@ -49,7 +49,10 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
         d->reach_lo = 2;  /* nodes home - 1 .. home + 2 (domain width <= h), +1 for rounding */
         d->reach_hi = 3;
     } else {
-        d->reach_lo = d->reach_hi = -1; /* depends on F: measured each step */
+        /* depends on F: measured each step; one point sits at the particle
+         * and reaches as MPM does */
+        d->reach_lo = gauss_n == 1 ? 0 : -1;
+        d->reach_hi = gauss_n == 1 ? 2 : -1;
         /* Gauss-Legendre points and weights on [-1, 1] (GSL); weights
          * normalised to sum to one over the n x n points (seed Eq. 16). */
         gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)gauss_n);

@@ -110,6 +110,11 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
          * math lets floor vectorise).  The pass took 32 ns per gauss2 particle
          * point by point, 25 ns so (100k, 1 thread). */
         const int nq = d->ngp;
+        if (nq == 1) {
+            /* one point at the particle, weight 1: MPM's hats (x + F 0 = x) */
+            int64_t ci, cj;
+            return hat_block(g, x, y, d->gp_w[0], node, wbuf, &ci, &cj);
+        }
         double ta[MPM_MAX_GAUSS * MPM_MAX_GAUSS], tb[MPM_MAX_GAUSS * MPM_MAX_GAUSS];
         double tc[MPM_MAX_GAUSS * MPM_MAX_GAUSS], td[MPM_MAX_GAUSS * MPM_MAX_GAUSS];
         double cu[MPM_MAX_GAUSS * MPM_MAX_GAUSS], cv[MPM_MAX_GAUSS * MPM_MAX_GAUSS];
