@@ -311,7 +311,6 @@ struct mpm_sim {
     int32_t *sn;
     double *sw;
     int serial;               /* this step runs the coloured loops serially */
-    int tiles_changed;        /* some particle changed listed tile since the last sort */
     int sorted;               /* perm and tile lists are valid for ptile */
     int dilate;               /* tiles activated around a particle tile this step */
     int fi_set;               /* g.fi holds the internal force of mpm_sim_map */

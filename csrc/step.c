@@ -8,6 +8,24 @@
 
 enum { PH_BIN, PH_STENCIL, PH_P2G, PH_GRID, PH_G2P, PH_OTHER };
 
+/* Home node of (x, y): the lower-left node of its cell, padded indices.
+ * Returns 0, or 1 if the cell is outside the box. */
+MPM_INLINE int home_node(const mpm_grid *g, double x, double y, int64_t *hx, int64_t *hy)
+{
+    const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
+    if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
+    *hx = (int64_t)cx + MPM_PAD;
+    *hy = (int64_t)cy + MPM_PAD;
+    return 0;
+}
+
+/* List particle p in the tile of its home node (hx, hy). */
+static inline void list_in(int32_t *pt, int64_t n, int64_t p, int64_t hx, int64_t hy)
+{
+    pt[p] = (int32_t)(hx / MPM_TILE);
+    pt[n + p] = (int32_t)(hy / MPM_TILE);
+}
+
 /* Stencil of particle p at its current position and F, and its listed
  * tile.  Returns 0, or 1 if it (or its stencil) left the grid.  *moved is
  * set when the particle is listed in a new tile (its home cell drifted more
@@ -19,16 +37,14 @@ MPM_INLINE int bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
     const mpm_particles *P = &s->p;
     const int64_t n = P->n;
     const double x = P->pos[p], y = P->pos[n + p];
-    const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
-    if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
-    const int64_t hx = (int64_t)cx + MPM_PAD, hy = (int64_t)cy + MPM_PAD;
+    int64_t hx, hy;
+    if (home_node(g, x, y, &hx, &hy)) return 1;
     /* still within `slack` cells of the tile it is listed in? */
     int32_t *restrict pt = s->ptile;
     const int64_t x0 = (int64_t)pt[p] * MPM_TILE, y0 = (int64_t)pt[n + p] * MPM_TILE;
     const int64_t a = s->slack;
     if (hx < x0 - a || hx >= x0 + MPM_TILE + a || hy < y0 - a || hy >= y0 + MPM_TILE + a) {
-        pt[p] = (int32_t)(hx / MPM_TILE);
-        pt[n + p] = (int32_t)(hy / MPM_TILE);
+        list_in(pt, n, p, hx, hy);
         *moved = 1;
     }
     double Fp[4] = {1.0, 0.0, 0.0, 1.0};
@@ -93,10 +109,9 @@ static void list_exactly(mpm_sim *s)
     int32_t *restrict pt = s->ptile;
 #pragma omp parallel for schedule(static) num_threads(s->nthreads)
     for (int64_t p = 0; p < n; p++) {
-        const int64_t hx = (int64_t)floor((pos[p] - g->ox) * g->inv_h) + MPM_PAD;
-        const int64_t hy = (int64_t)floor((pos[n + p] - g->oy) * g->inv_h) + MPM_PAD;
-        pt[p] = (int32_t)(hx / MPM_TILE);
-        pt[n + p] = (int32_t)(hy / MPM_TILE);
+        int64_t hx = 0, hy = 0;
+        home_node(g, pos[p], pos[n + p], &hx, &hy);
+        list_in(pt, n, p, hx, hy);
     }
 }
 
@@ -162,7 +177,6 @@ static void sort_by_tile(mpm_sim *s)
         s->ct.present = all;
     }
     s->sorted = 1;
-    s->tiles_changed = 0;
 }
 
 mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
@@ -193,7 +207,7 @@ mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
         s->sorted = 0;
         return fault_status(ctx, s, fault, "binning and the stencil computation");
     }
-    s->tiles_changed |= moved;
+    if (moved) s->sorted = 0;
     if (s->interp.reach_lo >= 0) {
         reach[0] = reach[2] = s->interp.reach_lo;
         reach[1] = reach[3] = s->interp.reach_hi;
@@ -212,13 +226,13 @@ mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
         s->slack = span < MPM_TILE ? (MPM_TILE - span) / 2 : 0;
         list_exactly(s);
         s->listed = 1;
-        s->tiles_changed = 1;
+        s->sorted = 0;
     }
     for (int k = 0; k < 4; k++) reach[k] += s->slack;
 
     /* Stable counting sort by listed tile, skipped while no particle
      * changed listed tile. */
-    if (!s->sorted || s->tiles_changed) sort_by_tile(s);
+    if (!s->sorted) sort_by_tile(s);
     s->serial = (reach[0] + reach[1] > MPM_TILE) || (reach[2] + reach[3] > MPM_TILE);
     if (s->serial) s->timing.serial_steps++;
     int rmax = 0;
