@@ -32,9 +32,25 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
     const double cx = px / M, cy = py / M;
     double Gx = 0.0, Gy = 0.0; /* grad summed over the bodies before c */
     int corrected = 0;
+    double Gall_x = 0.0, Gall_y = 0.0;
+    for (int c = 0; c < k; c++) {
+        Gall_x += grad[2 * c];
+        Gall_y += grad[2 * c + 1];
+    }
+    const int mode = normals & 3;
     for (int c = 0; c < k; c++) {
         double nx, ny;
-        if (normals == MPM_NORMALS_INDEPENDENT || c == 0) {
+        if (mode == 2) {
+            /* difference: out of the bodies up to c, into the rest; for two
+             * bodies n_1 = (g0 - g1)/|..| = -n_2 */
+            if (c == 0) {
+                nx = 2.0 * grad[0] - Gall_x;
+                ny = 2.0 * grad[1] - Gall_y;
+            } else {
+                nx = -(2.0 * Gx - Gall_x);
+                ny = -(2.0 * Gy - Gall_y);
+            }
+        } else if (mode == MPM_NORMALS_INDEPENDENT || c == 0) {
             nx = grad[2 * c]; /* outward: down the body's own mass gradient */
             ny = grad[2 * c + 1];
         } else {
@@ -79,6 +95,30 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
 }
 
 /* ------------------------------------------------------------ per step */
+
+/* The mass gradient of field f at node n averaged over the 3 x 3 nodes
+ * around it with weights (1, 2, 1) x (1, 2, 1) / 16. */
+static void node_grad_smoothed(const mpm_grid *g, const mpm_nodal *f, int64_t n, int r,
+                               double out[2])
+{
+    static const double w1[3] = {0.25, 0.5, 0.25};
+    static const double w2[5] = {1.0 / 16, 4.0 / 16, 6.0 / 16, 4.0 / 16, 1.0 / 16};
+    static const double w3[7] = {1.0 / 64, 6.0 / 64, 15.0 / 64, 20.0 / 64, 15.0 / 64, 6.0 / 64, 1.0 / 64};
+    const double *w = r == 1 ? w1 : r == 2 ? w2 : w3;
+    const int64_t i = n % g->nxn, j = n / g->nxn;
+    double gx = 0.0, gy = 0.0;
+    for (int b = -r; b <= r; b++) {
+        if (j + b < 0 || j + b >= g->nyn) continue;
+        for (int a = -r; a <= r; a++) {
+            if (i + a < 0 || i + a >= g->nxn) continue;
+            const double *cs = f->cs + MPM_NCS * ((j + b) * g->nxn + i + a);
+            gx += w[a + r] * w[b + r] * cs[0];
+            gy += w[a + r] * w[b + r] * cs[1];
+        }
+    }
+    out[0] = gx;
+    out[1] = gy;
+}
 
 int mpm_fields_in_use(const mpm_sim *s, mpm_nodal **out)
 {
@@ -180,11 +220,20 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                     m[kk] = mq;
                     v[2 * kk] = v0[2 * kk] = w[0];
                     v[2 * kk + 1] = v0[2 * kk + 1] = w[1];
-                    gr[2 * kk] = cs[0];
-                    gr[2 * kk + 1] = cs[1];
+                    if (ct->normals & 4) {
+                        node_grad_smoothed(g, f, n, (ct->normals >> 3) + 1, gr + 2 * kk);
+                    } else {
+                        gr[2 * kk] = cs[0];
+                        gr[2 * kk + 1] = cs[1];
+                    }
                     sig[0] += cs[2];
                     sig[1] += cs[3];
                     sig[2] += cs[4];
+                    if (ct->prescribed & (1u << ids[q])) {
+                        const double gl = hypot(gr[2 * kk], gr[2 * kk + 1]);
+                        gr[2 * kk] = gl * ct->pnormal[ids[q]][0];
+                        gr[2 * kk + 1] = gl * ct->pnormal[ids[q]][1];
+                    }
                     cen[2 * kk] = cs[5] / mq; /* centroids relative to the node */
                     cen[2 * kk + 1] = cs[6] / mq;
                     M += mq;
@@ -317,7 +366,7 @@ void mpm_cutoff_apply(mpm_sim *s)
 mpm_status mpm_sim_contact_enable(mpm_ctx *ctx, mpm_sim *s, int normals)
 {
     MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
-    MPM_CHECK(ctx, normals == MPM_NORMALS_HIERARCHY || normals == MPM_NORMALS_INDEPENDENT,
+    MPM_CHECK(ctx, normals >= 0 && normals < 32,
               MPM_EINVAL, "contact normals %d are not hierarchy (0) or independent (1)", normals);
     mpm_contact *ct = &s->ct;
     if (!ct->enabled) {
@@ -384,6 +433,27 @@ mpm_status mpm_sim_contact_gap(mpm_ctx *ctx, mpm_sim *s, double cells)
     MPM_CHECK(ctx, isfinite(cells) && cells >= 0.0, MPM_EINVAL,
               "contact gap = %g cells must be finite and >= 0 (0: off)", cells);
     s->ct.gap = cells;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_contact_body_normal(mpm_ctx *ctx, mpm_sim *s, int body, double nx,
+                                       double ny)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    MPM_CHECK(ctx, body >= 0 && body < MPM_MAX_BODIES, MPM_EINVAL,
+              "body id %d outside 0..%d", body, MPM_MAX_BODIES - 1);
+    MPM_CHECK(ctx, isfinite(nx) && isfinite(ny), MPM_EINVAL,
+              "normal of body %d: (%g, %g) must be finite", body, nx, ny);
+    mpm_contact *ct = &s->ct;
+    const double l = hypot(nx, ny);
+    if (l == 0.0) {
+        ct->prescribed &= ~(1u << body);
+        ct->pnormal[body][0] = ct->pnormal[body][1] = 0.0;
+    } else {
+        ct->prescribed |= 1u << body;
+        ct->pnormal[body][0] = nx / l;
+        ct->pnormal[body][1] = ny / l;
+    }
     return MPM_OK;
 }
 

@@ -313,6 +313,16 @@ mpm_status mpm_sim_contact_order(mpm_ctx *ctx, mpm_sim *sim, const int32_t *orde
  * ~3 cells early for uGIMP).  0 (the default) turns the test off.
  * @return MPM_OK, MPM_EINVAL (negative or non-finite). */
 mpm_status mpm_sim_contact_gap(mpm_ctx *ctx, mpm_sim *sim, double cells);
+
+/* Prescribe the outward unit normal of body b's interface (a flat
+ * interface whose direction is known): wherever body b takes part in
+ * contact, its mass gradient is replaced by one of the same length along
+ * (nx, ny).  (0, 0) removes the prescription.
+ * @param[in] body  0 .. MPM_MAX_BODIES-1
+ * @param[in] nx, ny  direction, normalised here; both zero: computed normals
+ * Status: MPM_EINVAL for a bad body id or a non-finite direction. */
+mpm_status mpm_sim_contact_body_normal(mpm_ctx *ctx, mpm_sim *sim, int body, double nx,
+                                       double ny);
 /* Bodies present at the last step (bit b set for body b) and the number of
  * nodes where contact was tested and where it corrected a velocity in the
  * last step (both stages summed). */

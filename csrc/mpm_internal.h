@@ -263,6 +263,8 @@ typedef struct {
     int cut_of[MPM_MAX_BODIES];/* body that cut-off points of each body join, -1: none yet */
     int64_t n_cut;            /* points moved by the dilation cut-off so far */
     double tn_tol;            /* normal traction counted as tensile above this [Pa] */
+    double pnormal[MPM_MAX_BODIES][2]; /* prescribed outward normals, (0, 0): computed */
+    uint32_t prescribed;      /* bodies with a prescribed normal */
     double gap;               /* contact only where the bodies' centroids at a node lie
                                * within gap cells along the normal; 0: velocity test only */
 } mpm_contact;

@@ -12,7 +12,7 @@ from ._core import InvalidInputError, as_number
 __all__ = ["Contact", "NORMALS", "MAX_BODIES"]
 
 MAX_BODIES = 32
-NORMALS = {"hierarchy": 0, "independent": 1}
+NORMALS = {"hierarchy": 0, "independent": 1, "difference": 2, "smoothed": 4, "smoothed-difference": 6, "smoothed2": 12, "smoothed3": 20}
 
 
 class Contact:
@@ -44,7 +44,10 @@ class Contact:
         overlap (for uGIMP up to about 3 cells before the surfaces touch).
     """
 
-    def __init__(self, friction=0.0, pairs=None, order=None, normals="hierarchy", gap=0.0):
+    def __init__(self, friction=0.0, pairs=None, order=None, normals="hierarchy", gap=0.0,
+                 body_normals=None):
+        self.body_normals = {int(b): tuple(float(c) for c in v)
+                             for b, v in (body_normals or {}).items()}
         self.friction = as_number(friction, "friction")
         self.gap = as_number(gap, "gap", what="a number of cells")
         self.pairs = {}

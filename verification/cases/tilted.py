@@ -1,0 +1,199 @@
+"""A block on an incline built with the geometry tilted: contact on an
+interface at any angle to the grid (REFERENCES.md sections 2 and 8; seed
+paper section 2.4).
+
+The case ``incline`` tilts gravity over a grid-aligned slab, so its nodal
+normals are exact by construction and cannot reveal normal errors.  Here
+the slab (body 0) and the block (body 1) are particle lattices rotated by
+the slope angle theta, gravity is vertical, and the slab is held by
+velocity regions (boxes of nodes with v = 0) that lie well below its
+surface: the interface between slab and block crosses the grid cells at
+the angle theta.
+
+Local frame: s down the slope, n out of it; the slab fills
+[0, L] x [-T, 0], the block [s0, s0 + l] x [0, b].  A point (s, n) sits at
+x = x_top + s cos(theta) + n sin(theta), y = y_top - s sin(theta) + n cos(theta).
+
+Closed form (rigid bodies, Coulomb friction mu, released from rest),
+``incline.exact``: s(t) = 1/2 g (sin theta - mu cos theta) t^2 while
+mu < tan theta, s = 0 otherwise.  The procedure is that of ``incline``:
+settle with local damping and the bodies stuck, release (damping off,
+friction mu, time 0), and follow the block's centre of mass along the
+slope.  ``error`` is as in ``incline``.
+"""
+import dataclasses
+import time
+
+import numpy as np
+
+import pympm
+from pympm.geometry import ParticleSet
+
+from . import incline, quick
+
+G = incline.G
+
+
+@dataclasses.dataclass
+class Params:
+    theta: float = 25.0           # slope angle against gravity [deg]
+    alpha: float = 25.0           # angle of the interface to the grid's x axis [deg]
+    mu: float = 0.0               # friction slab/block [-]
+    h: float = 0.025              # cell size [m]
+    ppc: int = 2                  # points per cell and direction
+    interp: str = "ugimp"
+    normals: str = "hierarchy"
+    gap: float = 0.0              # contact displacement test [cells]
+    prescribe: bool = False       # prescribe the slab's normal (out of the slope)
+    E: float = 1e7                # Young's modulus of both bodies [Pa]
+    nu: float = 0.3
+    rho: float = 2000.0           # [kg/m^3]
+    slab: tuple = (2.0, 0.3)      # length along the slope, thickness [m]
+    block: tuple = (0.2, 0.1)     # length, height [m]
+    s_block: float = 0.2          # upslope end of the block along the slope [m]
+    phase: tuple = (0.37, 0.21)   # offset of the slab's top corner in the grid [cells]
+    courant: float = 0.3
+    settle_time: float = 1.0      # damped settling with the bodies stuck [s]
+    settle_mu: float = 2.0
+    settle_damping: float = 0.5
+    t_end: float = 0.5            # released run [s]
+    samples: int = 26
+    hold_depth: float = 4.0       # velocity regions lie this many cells below the surface
+
+
+QUICK = dict(h=0.05, settle_time=0.5)
+TOL = 0.01                        # 1 % of the closed form (issue 12)
+STICK_TOL = 0.005                 # sticking: below 0.5 % of the frictionless slide
+ANGLES = (0.0, 10.0, 20.0, 25.0, 30.0, 45.0, 60.0)
+
+
+Result = incline.Result
+
+
+def rotated_lattice(s0, s1, n0, n1, d, theta_deg, top):
+    """Points of the square lattice of spacing d filling [s0, s1] x [n0, n1]
+    in the slope frame, mapped to the grid frame; the domains stay
+    axis-aligned squares of side d (same area)."""
+    th = np.radians(theta_deg)
+    ss = s0 + (np.arange(int(round((s1 - s0) / d))) + 0.5) * d
+    ns = n0 + (np.arange(int(round((n1 - n0) / d))) + 0.5) * d
+    S, N = np.meshgrid(ss, ns)
+    S, N = S.ravel(), N.ravel()
+    x = top[0] + S * np.cos(th) + N * np.sin(th)
+    y = top[1] - S * np.sin(th) + N * np.cos(th)
+    n = x.size
+    return ParticleSet(np.column_stack([x, y]), np.full(n, d * d), np.full((n, 2), 0.5 * d))
+
+
+def frame(alpha_deg):
+    """Unit vectors down the slope and out of it, in the grid frame."""
+    a = np.radians(alpha_deg)
+    return np.array([np.cos(a), -np.sin(a)]), np.array([np.sin(a), np.cos(a)])
+
+
+def layout(p):
+    """Grid and the slab's top corner (x_top, y_top) for the parameters."""
+    th = np.radians(p.alpha)
+    L, T = p.slab
+    b = p.block[1]
+    c, s = np.cos(th), np.sin(th)
+    # extent in the grid frame relative to the top corner
+    xs = [0.0, L * c, -T * s, L * c - T * s, 3 * b * s, L * c + 3 * b * s]
+    ys = [0.0, -L * s, -T * c, -L * s - T * c, 3 * b * c]
+    pad = 3 * p.h
+    nx = int(np.ceil((max(xs) - min(xs) + 2 * pad) / p.h)) + 1
+    ny = int(np.ceil((max(ys) - min(ys) + 2 * pad) / p.h)) + 1
+    top = (pad - min(xs) + p.phase[0] * p.h, pad - min(ys) + p.phase[1] * p.h)
+    return pympm.Grid(h=p.h, nx=nx, ny=ny), top
+
+
+def hold_boxes(p, top, count=8):
+    """Boxes of nodes that hold the slab: a staircase under its surface,
+    each box at least hold_depth cells below the surface everywhere."""
+    th = np.radians(p.alpha)
+    L, T = p.slab
+    c, s = np.cos(th), np.sin(th)
+    depth = p.hold_depth * p.h
+    boxes = []
+    if p.alpha == 0.0:
+        count = 1
+    # slab bottom face spans x from top[0] - T s to top[0] + L c - T s
+    x_lo, x_hi = top[0] - T * s, top[0] + L * c
+    edges = np.linspace(x_lo, x_hi, count + 1)
+    for a, b in zip(edges[:-1], edges[1:]):
+        # surface y at x (clipped to the slab's top face), its lowest in [a, b]
+        xb = min(b, top[0] + L * c)
+        y_surf = top[1] - (xb - top[0]) * np.tan(th) if xb > top[0] else top[1]
+        y_hi = y_surf - depth / max(c, 1e-12)
+        y_lo = top[1] - L * s - T * c - p.h
+        if y_hi > y_lo + p.h:
+            boxes.append((a, b, y_lo, y_hi))
+    return boxes
+
+
+def build(p, contact):
+    mat = pympm.Elastic(p.E, p.nu, p.rho)
+    dt = p.courant * p.h / mat.wave_speed()
+    grid, top = layout(p)
+    d = p.h / p.ppc
+    L, T = p.slab
+    slab = rotated_lattice(0.0, L, -T, 0.0, d, p.alpha, top)
+    block = rotated_lattice(p.s_block, p.s_block + p.block[0], 0.0, p.block[1], d, p.alpha, top)
+    tdir, ndir = frame(p.alpha)
+    th = np.radians(p.theta)
+    gravity = G * (np.sin(th) * tdir - np.cos(th) * ndir)
+    scene = pympm.Scene(grid, interp=p.interp, dt=dt, gravity=tuple(gravity),
+                        damping=p.settle_damping, contact=contact)
+    scene.add_particles(slab, mat, body=0)
+    scene.add_particles(block, mat, body=1)
+    sim = scene.build()
+    for box in hold_boxes(p, top):
+        sim.add_velocity_region(box, vx=0.0, vy=0.0)
+    return sim, dt
+
+
+def run(p=None):
+    """Settle, release and follow the block along the slope."""
+    p = p or Params()
+    settle_mu = p.mu if incline.sticks(p) else p.settle_mu
+    bn = {0: tuple(frame(p.alpha)[1])} if p.prescribe else None
+    sim, dt = build(p, pympm.Contact(friction=settle_mu, normals=p.normals, gap=p.gap,
+                                     body_normals=bn))
+    tdir = frame(p.alpha)[0]
+    blk = sim.body[0] == 1
+
+    def along():
+        return float(tdir @ sim.pos[:, blk].mean(axis=1))
+
+    t0 = time.perf_counter()
+    s_start = along()
+    sim.run(int(round(p.settle_time / dt)))
+    sim.set_solver(damping=0.0)
+    sim.set_contact(pympm.Contact(friction=p.mu, normals=p.normals, gap=p.gap, body_normals=bn))
+    sim.set_time(0.0, 0)
+    s0 = along()
+    n_run = int(round(p.t_end / dt))
+    marks = np.unique(np.linspace(0, n_run, p.samples).round().astype(int))
+    t, s = [0.0], [0.0]
+    for a, b in zip(marks[:-1], marks[1:]):
+        sim.run(int(b - a))
+        t.append(sim.time)
+        s.append(along() - s0)
+    t = np.array(t)
+    return Result(p, t, np.array(s), incline.exact(p.theta, p.mu, t),
+                  incline.exact(p.theta, 0.0, t), sim.n, n_run, time.perf_counter() - t0,
+                  s0 - s_start)
+
+
+def error(r):
+    """Signed relative error of the final slide (sticking: the displacement
+    during and after the settling over the frictionless slide)."""
+    if incline.sticks(r.params):
+        return (abs(r.s_settle) + abs(r.s[-1])) / r.s_free[-1]
+    return (r.s[-1] - r.s_exact[-1]) / r.s_exact[-1]
+
+
+def sweep(angles=ANGLES, **kw):
+    """Signed error against the interface angle: list of (alpha, error, result)."""
+    base = {**(QUICK if quick() else {}), **kw}
+    return [(a, error(r), r) for a in angles for r in [run(Params(alpha=a, **base))]]
