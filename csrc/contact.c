@@ -96,6 +96,116 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
 
 /* ------------------------------------------------------------ per step */
 
+/* Colour-gradient normals: for every node of the contact tiles and every
+ * body with a field there, the outward gradient of the body's mass density
+ * smoothed by the radial kernel W(r) = (1 - r^2/R^2)^3, r < R = 2.5 h,
+ *     g_i = sum_p m_p (6/R^2) (1 - r^2/R^2)^2 (x_i - x_p),
+ * i.e. -grad sum_p m_p W(|x_i - x_p|) (the colour-function normal of
+ * Brackbill, Kothe & Zemach 1992, J. Comput. Phys. 100:335, taken from the
+ * particle positions).  A radial kernel does not see the grid: for a flat
+ * body face it points along the face normal whatever its angle to the
+ * grid.  Written into cs[0..1] in place of the York gradient.  Each tile
+ * sums the particles of its 3 x 3 neighbour tiles in their listed order
+ * (deterministic for any thread count). */
+#define MPM_COLOUR_R 2.5
+static void colour_normals(mpm_sim *s)
+{
+    mpm_contact *ct = &s->ct;
+    const mpm_grid *g = &s->g;
+    const mpm_particles *P = &s->p;
+    const int64_t np = P->n;
+    const double R = MPM_COLOUR_R * g->h, R2 = R * R, inv_R2 = 1.0 / R2, c6 = 6.0 * inv_R2;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(s->nthreads)
+    for (int64_t k = 0; k < ct->n_ctiles; k++) {
+        const int64_t t = ct->ctiles[k];
+        const uint32_t mask = ct->node_bodies[t];
+        int slot[MPM_MAX_BODIES], ids[MPM_MAX_BODIES], nb = 0;
+        for (int b = 0; b < MPM_MAX_BODIES; b++) {
+            slot[b] = -1;
+            if (mask & (1u << b)) {
+                slot[b] = nb;
+                ids[nb++] = b;
+            }
+        }
+        double acc[MPM_MAX_BODIES][MPM_TILE * MPM_TILE][2];
+        memset(acc, 0, (size_t)nb * sizeof acc[0]);
+        int64_t i0, i1, j0, j1;
+        mpm_tile_range(g, t, &i0, &i1, &j0, &j1);
+        const int64_t tx = t % g->ntx, ty = t / g->ntx;
+        for (int64_t uy = ty - 1; uy <= ty + 1; uy++) {
+            if (uy < 0 || uy >= g->nty) continue;
+            for (int64_t ux = tx - 1; ux <= tx + 1; ux++) {
+                if (ux < 0 || ux >= g->ntx) continue;
+                const int64_t u = uy * g->ntx + ux;
+                for (int64_t q = s->tile_start[u]; q < s->tile_start[u + 1]; q++) {
+                    const int64_t p = s->perm[q];
+                    const int sl = slot[P->body[p]];
+                    if (sl < 0) continue;
+                    /* position in node units, padded indices */
+                    const double xp = (P->pos[p] - g->ox) * g->inv_h + MPM_PAD;
+                    const double yp = (P->pos[np + p] - g->oy) * g->inv_h + MPM_PAD;
+                    int64_t a0 = (int64_t)ceil(xp - MPM_COLOUR_R), a1 = (int64_t)floor(xp + MPM_COLOUR_R);
+                    int64_t b0 = (int64_t)ceil(yp - MPM_COLOUR_R), b1 = (int64_t)floor(yp + MPM_COLOUR_R);
+                    if (a0 < i0) a0 = i0;
+                    if (a1 > i1 - 1) a1 = i1 - 1;
+                    if (b0 < j0) b0 = j0;
+                    if (b1 > j1 - 1) b1 = j1 - 1;
+                    const double m = P->mass[p];
+                    for (int64_t j = b0; j <= b1; j++) {
+                        const double dy = ((double)j - yp) * g->h;
+                        for (int64_t i = a0; i <= a1; i++) {
+                            const double dx = ((double)i - xp) * g->h;
+                            const double q2 = (dx * dx + dy * dy) * inv_R2;
+                            if (q2 >= 1.0) continue;
+                            const double w = m * c6 * (1.0 - q2) * (1.0 - q2);
+                            double *a = acc[sl][(j - j0) * MPM_TILE + (i - i0)];
+                            a[0] += w * dx;
+                            a[1] += w * dy;
+                        }
+                    }
+                }
+            }
+        }
+        for (int q = 0; q < nb; q++) {
+            double *cs = ct->field[ids[q]]->cs;
+            for (int64_t j = j0; j < j1; j++)
+                for (int64_t i = i0; i < i1; i++) {
+                    const double *a = acc[q][(j - j0) * MPM_TILE + (i - i0)];
+                    double *c = cs + MPM_NCS * (j * g->nxn + i);
+                    c[0] = a[0];
+                    c[1] = a[1];
+                }
+        }
+    }
+}
+
+/* Out-of-body gradient estimated from the nodal masses of field f around
+ * node n: est 4: isotropic central difference (axis 4, diagonal 1); est 5,
+ * 6: radial first moment over radius 2h, 3h with weight (1 - r^2/R^2). */
+static void node_grad_massfield(const mpm_grid *g, const mpm_nodal *f, int64_t n, int est,
+                                double out[2])
+{
+    const int64_t i = n % g->nxn, j = n / g->nxn;
+    const int r = est == 4 ? 1 : est == 5 ? 2 : 3;
+    const double R2 = (double)(r * r);
+    double gx = 0.0, gy = 0.0;
+    for (int b = -r; b <= r; b++) {
+        if (j + b < 0 || j + b >= g->nyn) continue;
+        for (int a = -r; a <= r; a++) {
+            if (i + a < 0 || i + a >= g->nxn) continue;
+            double w;
+            if (est == 4) w = (a == 0 || b == 0) ? 4.0 : 1.0;
+            else w = 1.0 - (a * a + b * b) / R2;
+            if (!(w > 0.0)) continue;
+            const double m = f->mp[4 * ((j + b) * g->nxn + i + a)];
+            gx -= w * a * m;
+            gy -= w * b * m;
+        }
+    }
+    out[0] = gx;
+    out[1] = gy;
+}
+
 /* The mass gradient of field f at node n averaged over the 3 x 3 nodes
  * around it with weights (1, 2, 1) x (1, 2, 1) / 16. */
 static void node_grad_smoothed(const mpm_grid *g, const mpm_nodal *f, int64_t n, int r,
@@ -141,6 +251,7 @@ mpm_status mpm_contact_prepare(mpm_ctx *ctx, mpm_sim *s, int dilate)
     mpm_grid *g = &s->g;
     ct->multi = ct->enabled && popcount32(ct->present) >= 2;
     ct->n_iface = ct->n_corrected = 0;
+    ct->normals_done = 0;
     if (!ct->multi) {
         mpm_grid_activate(g, &g->all, s->ptiles_all, s->n_ptiles, dilate, s->nthreads);
         ct->fields_from_bodies = 0;
@@ -189,6 +300,10 @@ mpm_status mpm_contact_prepare(mpm_ctx *ctx, mpm_sim *s, int dilate)
 void mpm_contact_correct(mpm_sim *s, int stage)
 {
     mpm_contact *ct = &s->ct;
+    if ((ct->normals >> 2) == 7 && !ct->normals_done) {
+        colour_normals(s);
+        ct->normals_done = 1;
+    }
     const mpm_grid *g = &s->g;
     const double inv_dt = 1.0 / s->dt;
     int64_t n_iface = 0, n_corr = 0;
@@ -220,8 +335,14 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                     m[kk] = mq;
                     v[2 * kk] = v0[2 * kk] = w[0];
                     v[2 * kk + 1] = v0[2 * kk + 1] = w[1];
-                    if (ct->normals & 4) {
-                        node_grad_smoothed(g, f, n, (ct->normals >> 3) + 1, gr + 2 * kk);
+                    const int est = ct->normals >> 2;
+                    if (est == 7) {
+                        gr[2 * kk] = cs[0];
+                        gr[2 * kk + 1] = cs[1];
+                    } else if (est >= 1 && est <= 3) {
+                        node_grad_smoothed(g, f, n, est, gr + 2 * kk);
+                    } else if (est >= 4) {
+                        node_grad_massfield(g, f, n, est, gr + 2 * kk);
                     } else {
                         gr[2 * kk] = cs[0];
                         gr[2 * kk + 1] = cs[1];

@@ -265,6 +265,7 @@ typedef struct {
     double tn_tol;            /* normal traction counted as tensile above this [Pa] */
     double pnormal[MPM_MAX_BODIES][2]; /* prescribed outward normals, (0, 0): computed */
     uint32_t prescribed;      /* bodies with a prescribed normal */
+    int normals_done;         /* colour normals of this step are in cs[0..1] */
     double gap;               /* contact only where the bodies' centroids at a node lie
                                * within gap cells along the normal; 0: velocity test only */
 } mpm_contact;

@@ -12,7 +12,7 @@ from ._core import InvalidInputError, as_number
 __all__ = ["Contact", "NORMALS", "MAX_BODIES"]
 
 MAX_BODIES = 32
-NORMALS = {"hierarchy": 0, "independent": 1, "difference": 2, "smoothed": 4, "smoothed-difference": 6, "smoothed2": 12, "smoothed3": 20}
+NORMALS = {"hierarchy": 0, "independent": 1, "difference": 2, "smoothed": 4, "smoothed-difference": 6, "smoothed2": 8, "smoothed3": 12, "isofd": 16, "moment2": 20, "moment3": 24, "colour": 28}
 
 
 class Contact:
