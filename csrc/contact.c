@@ -31,28 +31,24 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
     if (!(M > 0.0)) return 0;
     const double cx = px / M, cy = py / M;
     double Gx = 0.0, Gy = 0.0; /* grad summed over the bodies before c */
-    int corrected = 0;
-    double Gall_x = 0.0, Gall_y = 0.0;
+    double Ax = 0.0, Ay = 0.0; /* grad summed over all bodies */
     for (int c = 0; c < k; c++) {
-        Gall_x += grad[2 * c];
-        Gall_y += grad[2 * c + 1];
+        Ax += grad[2 * c];
+        Ay += grad[2 * c + 1];
     }
-    const int mode = normals & 3;
+    int corrected = 0;
     for (int c = 0; c < k; c++) {
         double nx, ny;
-        if (mode == 2) {
-            /* difference: out of the bodies up to c, into the rest; for two
-             * bodies n_1 = (g0 - g1)/|..| = -n_2 */
-            if (c == 0) {
-                nx = 2.0 * grad[0] - Gall_x;
-                ny = 2.0 * grad[1] - Gall_y;
-            } else {
-                nx = -(2.0 * Gx - Gall_x);
-                ny = -(2.0 * Gy - Gall_y);
-            }
-        } else if (mode == MPM_NORMALS_INDEPENDENT || c == 0) {
+        if (normals == MPM_NORMALS_INDEPENDENT || (c == 0 && normals != MPM_NORMALS_DIFFERENCE)) {
             nx = grad[2 * c]; /* outward: down the body's own mass gradient */
             ny = grad[2 * c + 1];
+        } else if (normals == MPM_NORMALS_DIFFERENCE) {
+            /* out of the bodies up to c into the others (c = 0), or out of
+             * the others into the bodies before c: for two bodies
+             * n_1 = (g_1 - g_2)/|g_1 - g_2| = -n_2 */
+            const double sx = c == 0 ? grad[0] : Gx, sy = c == 0 ? grad[1] : Gy;
+            nx = (c == 0 ? 1.0 : -1.0) * (2.0 * sx - Ax);
+            ny = (c == 0 ? 1.0 : -1.0) * (2.0 * sy - Ay);
         } else {
             nx = -Gx; /* into the bodies before it */
             ny = -Gy;
@@ -179,42 +175,13 @@ static void colour_normals(mpm_sim *s)
     }
 }
 
-/* Out-of-body gradient estimated from the nodal masses of field f around
- * node n: est 4: isotropic central difference (axis 4, diagonal 1); est 5,
- * 6: radial first moment over radius 2h, 3h with weight (1 - r^2/R^2). */
-static void node_grad_massfield(const mpm_grid *g, const mpm_nodal *f, int64_t n, int est,
-                                double out[2])
+/* The York gradient of field f at node n averaged over the 5 x 5 nodes
+ * around it with the binomial weights (1, 4, 6, 4, 1)/16 in each direction
+ * (nodes of tiles out of the field's reach hold zeros). */
+static void node_grad_smoothed(const mpm_grid *g, const mpm_nodal *f, int64_t n, double out[2])
 {
-    const int64_t i = n % g->nxn, j = n / g->nxn;
-    const int r = est == 4 ? 1 : est == 5 ? 2 : 3;
-    const double R2 = (double)(r * r);
-    double gx = 0.0, gy = 0.0;
-    for (int b = -r; b <= r; b++) {
-        if (j + b < 0 || j + b >= g->nyn) continue;
-        for (int a = -r; a <= r; a++) {
-            if (i + a < 0 || i + a >= g->nxn) continue;
-            double w;
-            if (est == 4) w = (a == 0 || b == 0) ? 4.0 : 1.0;
-            else w = 1.0 - (a * a + b * b) / R2;
-            if (!(w > 0.0)) continue;
-            const double m = f->mp[4 * ((j + b) * g->nxn + i + a)];
-            gx -= w * a * m;
-            gy -= w * b * m;
-        }
-    }
-    out[0] = gx;
-    out[1] = gy;
-}
-
-/* The mass gradient of field f at node n averaged over the 3 x 3 nodes
- * around it with weights (1, 2, 1) x (1, 2, 1) / 16. */
-static void node_grad_smoothed(const mpm_grid *g, const mpm_nodal *f, int64_t n, int r,
-                               double out[2])
-{
-    static const double w1[3] = {0.25, 0.5, 0.25};
-    static const double w2[5] = {1.0 / 16, 4.0 / 16, 6.0 / 16, 4.0 / 16, 1.0 / 16};
-    static const double w3[7] = {1.0 / 64, 6.0 / 64, 15.0 / 64, 20.0 / 64, 15.0 / 64, 6.0 / 64, 1.0 / 64};
-    const double *w = r == 1 ? w1 : r == 2 ? w2 : w3;
+    static const double w[5] = {1.0 / 16, 4.0 / 16, 6.0 / 16, 4.0 / 16, 1.0 / 16};
+    const int r = 2;
     const int64_t i = n % g->nxn, j = n / g->nxn;
     double gx = 0.0, gy = 0.0;
     for (int b = -r; b <= r; b++) {
@@ -300,7 +267,7 @@ mpm_status mpm_contact_prepare(mpm_ctx *ctx, mpm_sim *s, int dilate)
 void mpm_contact_correct(mpm_sim *s, int stage)
 {
     mpm_contact *ct = &s->ct;
-    if ((ct->normals >> 2) == 7 && !ct->normals_done) {
+    if (ct->normals == MPM_NORMALS_COLOUR && !ct->normals_done) {
         colour_normals(s);
         ct->normals_done = 1;
     }
@@ -335,15 +302,9 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                     m[kk] = mq;
                     v[2 * kk] = v0[2 * kk] = w[0];
                     v[2 * kk + 1] = v0[2 * kk + 1] = w[1];
-                    const int est = ct->normals >> 2;
-                    if (est == 7) {
-                        gr[2 * kk] = cs[0];
-                        gr[2 * kk + 1] = cs[1];
-                    } else if (est >= 1 && est <= 3) {
-                        node_grad_smoothed(g, f, n, est, gr + 2 * kk);
-                    } else if (est >= 4) {
-                        node_grad_massfield(g, f, n, est, gr + 2 * kk);
-                    } else {
+                    if (ct->normals == MPM_NORMALS_SMOOTHED) {
+                        node_grad_smoothed(g, f, n, gr + 2 * kk);
+                    } else { /* York, or the colour gradient written over it */
                         gr[2 * kk] = cs[0];
                         gr[2 * kk + 1] = cs[1];
                     }
@@ -361,6 +322,29 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                     kk++;
                 }
                 if (kk < 2) continue;
+                /* A body with a share below min_share of the node's mass
+                 * takes no part in its contact: its velocity there is the
+                 * extrapolation of a few points at the edge of their stencils
+                 * (the force over a small mass), and the approach it shows is
+                 * no load that friction could act on. */
+                if (ct->min_share > 0.0) {
+                    int kept = 0;
+                    for (int c = 0; c < kk; c++) {
+                        if (m[c] < ct->min_share * M) continue;
+                        fl[kept] = fl[c];
+                        who[kept] = who[c];
+                        m[kept] = m[c];
+                        v[2 * kept] = v0[2 * kept] = v0[2 * c];
+                        v[2 * kept + 1] = v0[2 * kept + 1] = v0[2 * c + 1];
+                        gr[2 * kept] = gr[2 * c];
+                        gr[2 * kept + 1] = gr[2 * c + 1];
+                        cen[2 * kept] = cen[2 * c];
+                        cen[2 * kept + 1] = cen[2 * c + 1];
+                        kept++;
+                    }
+                    kk = kept;
+                    if (kk < 2) continue;
+                }
                 n_iface++;
                 for (int c = 0; c < 3; c++) sig[c] /= M;
                 /* friction of each body against its partner: the heaviest other body */
@@ -379,7 +363,11 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                         cen[2 * c + 1] -= yi;
                     }
                 }
-                if (!mpm_contact_node(kk, m, v, gr, sig, mu, ct->normals, ct->tn_tol, cen,
+                const int rule = ct->normals == MPM_NORMALS_INDEPENDENT ||
+                                         ct->normals == MPM_NORMALS_DIFFERENCE
+                                     ? ct->normals
+                                     : MPM_NORMALS_HIERARCHY;
+                if (!mpm_contact_node(kk, m, v, gr, sig, mu, rule, ct->tn_tol, cen,
                                       ct->gap * g->h))
                     continue;
                 n_corr++;
@@ -487,8 +475,9 @@ void mpm_cutoff_apply(mpm_sim *s)
 mpm_status mpm_sim_contact_enable(mpm_ctx *ctx, mpm_sim *s, int normals)
 {
     MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
-    MPM_CHECK(ctx, normals >= 0 && normals < 32,
-              MPM_EINVAL, "contact normals %d are not hierarchy (0) or independent (1)", normals);
+    MPM_CHECK(ctx, normals >= MPM_NORMALS_HIERARCHY && normals <= MPM_NORMALS_COLOUR,
+              MPM_EINVAL, "contact normals %d: not one of hierarchy (0), independent (1), smoothed (2), "
+              "difference (3), colour (4)", normals);
     mpm_contact *ct = &s->ct;
     if (!ct->enabled) {
         const size_t T = (size_t)s->g.ntiles;
@@ -554,6 +543,15 @@ mpm_status mpm_sim_contact_gap(mpm_ctx *ctx, mpm_sim *s, double cells)
     MPM_CHECK(ctx, isfinite(cells) && cells >= 0.0, MPM_EINVAL,
               "contact gap = %g cells must be finite and >= 0 (0: off)", cells);
     s->ct.gap = cells;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_contact_min_share(mpm_ctx *ctx, mpm_sim *s, double share)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    MPM_CHECK(ctx, isfinite(share) && share >= 0.0 && share < 0.5, MPM_EINVAL,
+              "contact min_share = %g must lie in [0, 0.5)", share);
+    s->ct.min_share = share;
     return MPM_OK;
 }
 

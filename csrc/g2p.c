@@ -35,11 +35,15 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, pass_result *r,
     const double vx = flip * (P->vel[p] + dt * ax) + pic * wx;
     const double vy = flip * (P->vel[n + p] + dt * ay) + pic * wy;
     const double x = P->pos[p] + dt * wx, y = P->pos[n + p] + dt * wy;
+    const mpm_grid *g = &s->g;
     P->vel[p] = vx;
     P->vel[n + p] = vy;
-    P->pos[p] = x;
-    P->pos[n + p] = y;
+    /* back on the wall if the update carried the centre past it (grid.c) */
+    P->pos[p] = fmin(fmax(x, g->wlo[0]), g->whi[0]);
+    P->pos[n + p] = fmin(fmax(y, g->wlo[1]), g->whi[1]);
     if (!mpm_finite4(vx, vy, x, y)) {
+        P->pos[p] = x;
+        P->pos[n + p] = y;
         mpm_fault_merge(&r->fault, (mpm_fault){p, MPM_ENONFINITE});
         return;
     }

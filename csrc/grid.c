@@ -93,6 +93,19 @@ mpm_status mpm_grid_init(mpm_ctx *ctx, mpm_grid *g, const mpm_grid_spec *spec)
     g->ny = spec->ny;
     memcpy(g->bc, spec->bc, sizeof g->bc);
     for (int k = 0; k < 4; k++) g->wall_mu[k] = spec->bc[k] == MPM_BC_FRICTION ? spec->mu[k] : 0.0;
+    /* A point never leaves through a wall: its nodes on and beyond the wall
+     * do not move into it, but the interior nodes of its stencil do, so the
+     * position update can carry a centre a little past the wall (seen:
+     * 1e-7 m); it is put back on the wall (g2p.c). */
+    {
+        const double lo[2] = {g->ox, g->oy};
+        const double hi[2] = {g->ox + ((double)spec->nx - 1e-9) * g->h,
+                              g->oy + ((double)spec->ny - 1e-9) * g->h};
+        for (int d = 0; d < 2; d++) {
+            g->wlo[d] = spec->bc[2 * d] != MPM_BC_FREE ? lo[d] : -INFINITY;
+            g->whi[d] = spec->bc[2 * d + 1] != MPM_BC_FREE ? hi[d] : INFINITY;
+        }
+    }
     g->nxn = spec->nx + 1 + 2 * MPM_PAD;
     g->nyn = spec->ny + 1 + 2 * MPM_PAD;
     g->nnodes = g->nxn * g->nyn;

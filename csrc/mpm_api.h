@@ -46,13 +46,21 @@ typedef enum {
 } mpm_bc;
 
 typedef enum {
-    MPM_NORMALS_HIERARCHY = 0,  /* master-slave normals (seed Section 2.4): the first body
-                                 * present at a node (in the contact order) takes the
-                                 * outward normal of its own mass gradient, the second its
-                                 * negative, the k-th the normal of the combined mass of
-                                 * the bodies before it */
-    MPM_NORMALS_INDEPENDENT = 1 /* every body its own mass-gradient normal (York et al.
+    MPM_NORMALS_HIERARCHY = 0,  /* master-slave normals (seed Section 2.4) from the York et
+                                 * al. (1999) mass gradients: the first body present at a
+                                 * node (in the contact order) takes the outward normal of
+                                 * its own mass gradient, the second its negative, the k-th
+                                 * the normal of the combined mass of the bodies before it */
+    MPM_NORMALS_INDEPENDENT = 1,/* every body its own mass-gradient normal (York et al.
                                  * 1999); not momentum-conserving, kept for comparison */
+    MPM_NORMALS_SMOOTHED = 2,   /* hierarchy, the York gradients averaged over the 5 x 5
+                                 * nodes around (binomial weights) */
+    MPM_NORMALS_DIFFERENCE = 3, /* from the combined field: n_1 = (g_1 - g_2)/|g_1 - g_2|,
+                                 * n_2 = -n_1 (the bodies after c count against it) */
+    MPM_NORMALS_COLOUR = 4      /* hierarchy, the gradients from the particle positions with
+                                 * a radial kernel of radius 2.5 h (colour-function normals,
+                                 * Brackbill, Kothe & Zemach 1992): independent of the grid's
+                                 * orientation; the default of pympm */
 } mpm_normals;
 
 typedef enum {
@@ -313,6 +321,11 @@ mpm_status mpm_sim_contact_order(mpm_ctx *ctx, mpm_sim *sim, const int32_t *orde
  * ~3 cells early for uGIMP).  0 (the default) turns the test off.
  * @return MPM_OK, MPM_EINVAL (negative or non-finite). */
 mpm_status mpm_sim_contact_gap(mpm_ctx *ctx, mpm_sim *sim, double cells);
+
+/* Contact only among the bodies that hold at least `share` of a node's
+ * mass (0 <= share < 0.5; 0: every body with mass there).
+ * Status: MPM_EINVAL for a share outside [0, 0.5). */
+mpm_status mpm_sim_contact_min_share(mpm_ctx *ctx, mpm_sim *sim, double share);
 
 /* Prescribe the outward unit normal of body b's interface (a flat
  * interface whose direction is known): wherever body b takes part in

@@ -85,6 +85,8 @@ typedef struct {
     int64_t nx, ny;            /* cells of the box */
     int bc[4];                 /* mpm_bc per side */
     double wall_mu[4];         /* Coulomb friction of MPM_BC_FRICTION sides [-] */
+    double wlo[2], whi[2];     /* particle centres are kept within [wlo, whi] (walls: the
+                                * side, 1e-9 h inside on the upper sides; free: +-inf) */
     int64_t nxn, nyn, nnodes;  /* padded node counts; node (i, j) of the box is (i + PAD, j + PAD) */
     int64_t ntx, nty, ntiles;  /* tiles of MPM_TILE x MPM_TILE nodes */
     mpm_nodal all;             /* the single field (all particles) */
@@ -265,6 +267,7 @@ typedef struct {
     double tn_tol;            /* normal traction counted as tensile above this [Pa] */
     double pnormal[MPM_MAX_BODIES][2]; /* prescribed outward normals, (0, 0): computed */
     uint32_t prescribed;      /* bodies with a prescribed normal */
+    double min_share;         /* bodies below this share of a node's mass skip its contact */
     int normals_done;         /* colour normals of this step are in cs[0..1] */
     double gap;               /* contact only where the bodies' centroids at a node lie
                                * within gap cells along the normal; 0: velocity test only */

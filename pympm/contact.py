@@ -12,7 +12,7 @@ from ._core import InvalidInputError, as_number
 __all__ = ["Contact", "NORMALS", "MAX_BODIES"]
 
 MAX_BODIES = 32
-NORMALS = {"hierarchy": 0, "independent": 1, "difference": 2, "smoothed": 4, "smoothed-difference": 6, "smoothed2": 8, "smoothed3": 12, "isofd": 16, "moment2": 20, "moment3": 24, "colour": 28}
+NORMALS = {"hierarchy": 0, "independent": 1, "smoothed": 2, "difference": 3, "colour": 4}
 
 
 class Contact:
@@ -29,13 +29,35 @@ class Contact:
     order : sequence of int, optional
         The master-slave hierarchy, master first; bodies not listed follow
         in increasing id.  Default: increasing id (body 0 is the master).
-    normals : str, default "hierarchy"
-        "hierarchy": the paper's master-slave normals (the first body
-        present at a node takes the outward normal of its own mass gradient,
-        the second its negative, the k-th the normal of the combined mass of
-        the bodies before it); exactly momentum-conserving between two bodies.
-        "independent": every body its own mass-gradient normal (York et al.
-        1999), for comparison: wrong where a small body meets a large one.
+    normals : str, default "colour"
+        How the interface normal at a node is found.  All but "independent"
+        follow the paper's master-slave hierarchy (the first body present at
+        a node takes the outward normal of its own density gradient, the
+        second its negative, the k-th the normal of the combined density of
+        the bodies before it), which conserves momentum between two bodies.
+        "colour": the density gradient of the particles smoothed by a radial
+        kernel of radius 2.5 h (colour-function normals, Brackbill, Kothe &
+        Zemach 1992): it does not see the grid, so an interface at any angle
+        gets its own normal (measured on the tilted incline: within 0.05
+        degrees).  "hierarchy": the York et al. (1999) nodal mass gradient
+        sum m_p grad N_i(x_p), exact on a grid-aligned face but several
+        degrees off on a tilted one (a frictionless block on a 25 degree
+        interface slides 10-15 % short).  "smoothed": the York gradient
+        averaged over the 5 x 5 nodes around.  "difference": from the
+        combined field, n = (g_1 - g_2)/|g_1 - g_2|.  "independent": every
+        body its own York normal (York et al. 1999), for comparison: wrong
+        where a small body meets a large one.
+    body_normals : dict, optional
+        ``{body: (nx, ny)}``: prescribed outward normals for bodies whose
+        interface direction is known (a flat slope); they replace the
+        computed direction wherever that body takes part in contact.
+    min_share : float, default 0.2
+        A body with less than this share of a node's mass takes no part in
+        contact at that node (0: every body with mass there).  Its velocity
+        at such a node is the extrapolation of a few points at the edge of
+        their stencils, and without the threshold those nodes absorb normal
+        impulse without friction: a block on a tilted interface slid
+        2-3 % too far at mu = 0.2.
     gap : float, default 0
         Displacement test in cells: a body is corrected at a node only where
         the other bodies' mass centroid there lies within ``gap`` cells of its
@@ -44,10 +66,23 @@ class Contact:
         overlap (for uGIMP up to about 3 cells before the surfaces touch).
     """
 
-    def __init__(self, friction=0.0, pairs=None, order=None, normals="hierarchy", gap=0.0,
-                 body_normals=None):
-        self.body_normals = {int(b): tuple(float(c) for c in v)
-                             for b, v in (body_normals or {}).items()}
+    def __init__(self, friction=0.0, pairs=None, order=None, normals="colour", gap=0.0,
+                 body_normals=None, min_share=0.2):
+        self.min_share = as_number(min_share, "min_share")
+        if not 0.0 <= self.min_share < 0.5:
+            raise InvalidInputError(f"min_share: {min_share!r} must lie in [0, 0.5)")
+        self.body_normals = {}
+        for b, vec in (body_normals or {}).items():
+            b = int(b)
+            if not 0 <= b < MAX_BODIES:
+                raise InvalidInputError(f"body_normals: body id {b} outside 0..{MAX_BODIES - 1}")
+            try:
+                nx, ny = (as_number(c, f"body_normals[{b}]") for c in vec)
+            except TypeError:
+                raise InvalidInputError(f"body_normals[{b}]: expected (nx, ny), got {vec!r}")
+            if nx == 0.0 and ny == 0.0:
+                raise InvalidInputError(f"body_normals[{b}]: the direction (0, 0) has no length")
+            self.body_normals[b] = (nx, ny)
         self.friction = as_number(friction, "friction")
         self.gap = as_number(gap, "gap", what="a number of cells")
         self.pairs = {}
@@ -78,9 +113,12 @@ class Contact:
     def as_dict(self):
         return {"friction": self.friction,
                 "pairs": {f"{a},{b}": mu for (a, b), mu in self.pairs.items()},
-                "order": list(self.order), "normals": self.normals, "gap": self.gap}
+                "order": list(self.order), "normals": self.normals, "gap": self.gap,
+                "min_share": self.min_share,
+                "body_normals": {str(b): list(v) for b, v in self.body_normals.items()}}
 
     def __repr__(self):
         return (f"Contact(friction={self.friction}, pairs={self.pairs}, order={self.order}, "
-                f"normals={self.normals!r}, gap={self.gap})")
+                f"normals={self.normals!r}, gap={self.gap}, min_share={self.min_share}, "
+                f"body_normals={self.body_normals})")
 

@@ -343,6 +343,7 @@ class Simulation:
         order = ffi.new("int32_t[]", c.order or [0])
         _check(lib.mpm_sim_contact_order(self._ctx, self._ptr, order, len(c.order)), self._ctx)
         _check(lib.mpm_sim_contact_gap(self._ctx, self._ptr, c.gap), self._ctx)
+        _check(lib.mpm_sim_contact_min_share(self._ctx, self._ptr, c.min_share), self._ctx)
         for b in range(MAX_BODIES):
             nx, ny = c.body_normals.get(b, (0.0, 0.0))
             _check(lib.mpm_sim_contact_body_normal(self._ctx, self._ptr, b, nx, ny), self._ctx)

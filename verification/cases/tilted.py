@@ -42,7 +42,7 @@ class Params:
     h: float = 0.025              # cell size [m]
     ppc: int = 2                  # points per cell and direction
     interp: str = "ugimp"
-    normals: str = "hierarchy"
+    normals: str = "colour"
     gap: float = 0.0              # contact displacement test [cells]
     prescribe: bool = False       # prescribe the slab's normal (out of the slope)
     E: float = 1e7                # Young's modulus of both bodies [Pa]
@@ -58,6 +58,7 @@ class Params:
     settle_damping: float = 0.5
     t_end: float = 0.5            # released run [s]
     samples: int = 26
+    settle_normal: bool = False   # settle under the normal part of gravity only
     hold_depth: float = 4.0       # velocity regions lie this many cells below the surface
 
 
@@ -131,6 +132,15 @@ def hold_boxes(p, top, count=8):
     return boxes
 
 
+def gravity(p, settle=False):
+    """Gravity in the grid frame; for the settling only its part normal to
+    the slope (see the module text)."""
+    tdir, ndir = frame(p.alpha)
+    th = np.radians(p.theta)
+    g = -G * np.cos(th) * ndir + (0.0 if settle else G * np.sin(th) * tdir)
+    return (float(g[0]), float(g[1]))
+
+
 def build(p, contact):
     mat = pympm.Elastic(p.E, p.nu, p.rho)
     dt = p.courant * p.h / mat.wave_speed()
@@ -139,10 +149,7 @@ def build(p, contact):
     L, T = p.slab
     slab = rotated_lattice(0.0, L, -T, 0.0, d, p.alpha, top)
     block = rotated_lattice(p.s_block, p.s_block + p.block[0], 0.0, p.block[1], d, p.alpha, top)
-    tdir, ndir = frame(p.alpha)
-    th = np.radians(p.theta)
-    gravity = G * (np.sin(th) * tdir - np.cos(th) * ndir)
-    scene = pympm.Scene(grid, interp=p.interp, dt=dt, gravity=tuple(gravity),
+    scene = pympm.Scene(grid, interp=p.interp, dt=dt, gravity=gravity(p, settle=p.settle_normal),
                         damping=p.settle_damping, contact=contact)
     scene.add_particles(slab, mat, body=0)
     scene.add_particles(block, mat, body=1)
@@ -168,7 +175,7 @@ def run(p=None):
     t0 = time.perf_counter()
     s_start = along()
     sim.run(int(round(p.settle_time / dt)))
-    sim.set_solver(damping=0.0)
+    sim.set_solver(damping=0.0, gravity=gravity(p))
     sim.set_contact(pympm.Contact(friction=p.mu, normals=p.normals, gap=p.gap, body_normals=bn))
     sim.set_time(0.0, 0)
     s0 = along()
