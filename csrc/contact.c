@@ -11,6 +11,12 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#define MPM_THREAD_NUM() omp_get_thread_num()
+#else
+#define MPM_THREAD_NUM() 0
+#endif
 
 static int popcount32(uint32_t x)
 {
@@ -20,7 +26,8 @@ static int popcount32(uint32_t x)
 }
 
 int mpm_contact_node(int k, const double *m, double *v, const double *grad, const double sig[3],
-                     const double *mu, int normals, double tn_tol, const double *cen, double gap)
+                     const double *mu, int normals, double tn_tol, const double *cen, double gap,
+                     const double *sep, double dt)
 {
     double M = 0.0, px = 0.0, py = 0.0;
     for (int c = 0; c < k; c++) {
@@ -62,7 +69,8 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
         const double dx = v[2 * c] - cx, dy = v[2 * c + 1] - cy;
         const double dn = dx * nx + dy * ny;
         if (!(dn > 0.0)) continue; /* separating or at rest: free */
-        if (gap > 0.0) {
+        if (sep && sep[c] - dt * dn * M / (M - m[c]) > 0.0) continue; /* apart after the step */
+        if (!sep && gap > 0.0) {
             /* displacement test: the centroid of the other bodies' mass at
              * the node must lie within gap of this body's along n */
             double ox = 0.0, oy = 0.0, mo = M - m[c];
@@ -92,88 +100,169 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
 
 /* ------------------------------------------------------------ per step */
 
-/* Colour-gradient normals: for every node of the contact tiles and every
- * body with a field there, the outward gradient of the body's mass density
- * smoothed by the radial kernel W(r) = (1 - r^2/R^2)^3, r < R = 2.5 h,
- *     g_i = sum_p m_p (6/R^2) (1 - r^2/R^2)^2 (x_i - x_p),
- * i.e. -grad sum_p m_p W(|x_i - x_p|) (the colour-function normal of
- * Brackbill, Kothe & Zemach 1992, J. Comput. Phys. 100:335, taken from the
- * particle positions).  A radial kernel does not see the grid: for a flat
- * body face it points along the face normal whatever its angle to the
- * grid.  Written into cs[0..1] in place of the York gradient.  Each tile
- * sums the particles of its 3 x 3 neighbour tiles in their listed order
- * (deterministic for any thread count). */
+/* Contact geometry from the particles near the contact tiles.
+ *
+ * Colour-gradient normals (normals = COLOUR): for every node of the contact
+ * tiles and every body with a field there, the outward gradient of the
+ * body's mass density smoothed by the radial kernel
+ * W(r) = (1 - r^2/R^2)^3, r < R = 2.5 h,
+ *     g_i = sum_p m_p (6/R^2) (1 - r^2/R^2)^2 (x_i - x_p) = -grad sum_p m_p W,
+ * the colour-function normal of Brackbill, Kothe & Zemach (1992, J. Comput.
+ * Phys. 100:335) taken from the particle positions.  A radial kernel does
+ * not see the grid: for a flat body face it points along the face normal
+ * whatever the face's angle to the grid.  Written into cs[0..1] in place of
+ * the York gradient.
+ *
+ * Domain separation (detect = DOMAINS): along the line through the node in
+ * the direction of the unit normal n of the node's first body (in the
+ * contact order, colour gradient), the extent of every body's particle
+ * domains within R of the node that the line crosses: lo = min (x_p -
+ * x_i).n - e_p and hi = max (x_p - x_i).n + e_p, with e_p = l_x |(F^T n)_x| +
+ * l_y |(F^T n)_y| the half-width along n of the domain F [-l_x, l_x] x [-l_y,
+ * l_y] (and the same along the tangent for the crossing test).
+ * Written into cs[5], cs[6] (the centroid slots, unused then); the gap
+ * between two bodies at the node is the lower body's hi against the upper
+ * one's lo (mpm_contact_correct).
+ *
+ * Each tile sums the particles of its 3 x 3 neighbour tiles in their
+ * listed order (a particle within R of a node is listed within one tile of
+ * it: R + 1 + slack <= MPM_TILE cells), so the result does not depend on
+ * the thread count. */
 #define MPM_COLOUR_R 2.5
-static void colour_normals(mpm_sim *s)
+typedef struct {
+    double g[MPM_MAX_BODIES][MPM_TILE * MPM_TILE][2];
+    double lo[MPM_MAX_BODIES][MPM_TILE * MPM_TILE], hi[MPM_MAX_BODIES][MPM_TILE * MPM_TILE];
+    double n[MPM_TILE * MPM_TILE][2];
+} tile_geometry;
+
+/* Visit the particles of the bodies in slot[] near tile t and the nodes of
+ * t within R of each: body slot sl, padded node (i, j), offsets dx, dy [m]
+ * from the particle to the node, q2 = r^2 / R^2. */
+#define MPM_FOR_NEAR_NODES(s, t, slot, ...)                                                      \
+    do {                                                                                         \
+        const mpm_grid *g_ = &(s)->g;                                                            \
+        const mpm_particles *P_ = &(s)->p;                                                       \
+        int64_t i0_, i1_, j0_, j1_;                                                              \
+        mpm_tile_range(g_, t, &i0_, &i1_, &j0_, &j1_);                                           \
+        const int64_t tx_ = (t) % g_->ntx, ty_ = (t) / g_->ntx;                                  \
+        const double inv_R2_ = 1.0 / (MPM_COLOUR_R * MPM_COLOUR_R);                              \
+        for (int64_t uy_ = ty_ - 1; uy_ <= ty_ + 1; uy_++) {                                      \
+            if (uy_ < 0 || uy_ >= g_->nty) continue;                                             \
+            for (int64_t ux_ = tx_ - 1; ux_ <= tx_ + 1; ux_++) {                                  \
+                if (ux_ < 0 || ux_ >= g_->ntx) continue;                                         \
+                const int64_t u_ = uy_ * g_->ntx + ux_;                                          \
+                for (int64_t q_ = (s)->tile_start[u_]; q_ < (s)->tile_start[u_ + 1]; q_++) {     \
+                    const int64_t p = (s)->perm[q_];                                             \
+                    const int sl = (slot)[P_->body[p]];                                          \
+                    if (sl < 0) continue;                                                        \
+                    const double xp_ = (P_->pos[p] - g_->ox) * g_->inv_h + MPM_PAD;              \
+                    const double yp_ = (P_->pos[P_->n + p] - g_->oy) * g_->inv_h + MPM_PAD;      \
+                    int64_t a0_ = (int64_t)ceil(xp_ - MPM_COLOUR_R);                             \
+                    int64_t a1_ = (int64_t)floor(xp_ + MPM_COLOUR_R);                            \
+                    int64_t b0_ = (int64_t)ceil(yp_ - MPM_COLOUR_R);                             \
+                    int64_t b1_ = (int64_t)floor(yp_ + MPM_COLOUR_R);                            \
+                    if (a0_ < i0_) a0_ = i0_;                                                    \
+                    if (a1_ > i1_ - 1) a1_ = i1_ - 1;                                            \
+                    if (b0_ < j0_) b0_ = j0_;                                                    \
+                    if (b1_ > j1_ - 1) b1_ = j1_ - 1;                                            \
+                    for (int64_t j = b0_; j <= b1_; j++)                                         \
+                        for (int64_t i = a0_; i <= a1_; i++) {                                   \
+                            const double ux = (double)i - xp_, uy = (double)j - yp_;             \
+                            const double q2 = (ux * ux + uy * uy) * inv_R2_;                     \
+                            if (q2 >= 1.0) continue;                                             \
+                            const int node = (int)((j - j0_) * MPM_TILE + (i - i0_));            \
+                            const double dx = ux * g_->h, dy = uy * g_->h;                       \
+                            __VA_ARGS__                                                          \
+                        }                                                                        \
+                }                                                                                \
+            }                                                                                    \
+        }                                                                                        \
+    } while (0)
+
+static void contact_geometry(mpm_sim *s, int normals, int domains)
 {
     mpm_contact *ct = &s->ct;
     const mpm_grid *g = &s->g;
     const mpm_particles *P = &s->p;
     const int64_t np = P->n;
-    const double R = MPM_COLOUR_R * g->h, R2 = R * R, inv_R2 = 1.0 / R2, c6 = 6.0 * inv_R2;
+    const double c6 = 6.0 / (MPM_COLOUR_R * MPM_COLOUR_R * g->h * g->h);
+    tile_geometry *work = (tile_geometry *)ct->geo;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(s->nthreads)
     for (int64_t k = 0; k < ct->n_ctiles; k++) {
+        tile_geometry *tg = work + MPM_THREAD_NUM();
         const int64_t t = ct->ctiles[k];
         const uint32_t mask = ct->node_bodies[t];
         int slot[MPM_MAX_BODIES], ids[MPM_MAX_BODIES], nb = 0;
-        for (int b = 0; b < MPM_MAX_BODIES; b++) {
-            slot[b] = -1;
-            if (mask & (1u << b)) {
-                slot[b] = nb;
-                ids[nb++] = b;
+        for (int b = 0; b < MPM_MAX_BODIES; b++) slot[b] = -1;
+        for (int r = 0; r < MPM_MAX_BODIES; r++) /* slots in the contact order */
+            if (mask & (1u << ct->order[r])) {
+                slot[ct->order[r]] = nb;
+                ids[nb++] = ct->order[r];
             }
-        }
-        double acc[MPM_MAX_BODIES][MPM_TILE * MPM_TILE][2];
-        memset(acc, 0, (size_t)nb * sizeof acc[0]);
         int64_t i0, i1, j0, j1;
         mpm_tile_range(g, t, &i0, &i1, &j0, &j1);
-        const int64_t tx = t % g->ntx, ty = t / g->ntx;
-        for (int64_t uy = ty - 1; uy <= ty + 1; uy++) {
-            if (uy < 0 || uy >= g->nty) continue;
-            for (int64_t ux = tx - 1; ux <= tx + 1; ux++) {
-                if (ux < 0 || ux >= g->ntx) continue;
-                const int64_t u = uy * g->ntx + ux;
-                for (int64_t q = s->tile_start[u]; q < s->tile_start[u + 1]; q++) {
-                    const int64_t p = s->perm[q];
-                    const int sl = slot[P->body[p]];
-                    if (sl < 0) continue;
-                    /* position in node units, padded indices */
-                    const double xp = (P->pos[p] - g->ox) * g->inv_h + MPM_PAD;
-                    const double yp = (P->pos[np + p] - g->oy) * g->inv_h + MPM_PAD;
-                    int64_t a0 = (int64_t)ceil(xp - MPM_COLOUR_R), a1 = (int64_t)floor(xp + MPM_COLOUR_R);
-                    int64_t b0 = (int64_t)ceil(yp - MPM_COLOUR_R), b1 = (int64_t)floor(yp + MPM_COLOUR_R);
-                    if (a0 < i0) a0 = i0;
-                    if (a1 > i1 - 1) a1 = i1 - 1;
-                    if (b0 < j0) b0 = j0;
-                    if (b1 > j1 - 1) b1 = j1 - 1;
-                    const double m = P->mass[p];
-                    for (int64_t j = b0; j <= b1; j++) {
-                        const double dy = ((double)j - yp) * g->h;
-                        for (int64_t i = a0; i <= a1; i++) {
-                            const double dx = ((double)i - xp) * g->h;
-                            const double q2 = (dx * dx + dy * dy) * inv_R2;
-                            if (q2 >= 1.0) continue;
-                            const double w = m * c6 * (1.0 - q2) * (1.0 - q2);
-                            double *a = acc[sl][(j - j0) * MPM_TILE + (i - i0)];
-                            a[0] += w * dx;
-                            a[1] += w * dy;
-                        }
+        memset(tg->g, 0, (size_t)nb * sizeof tg->g[0]);
+        MPM_FOR_NEAR_NODES(s, t, slot, {
+            const double w = P->mass[p] * c6 * (1.0 - q2) * (1.0 - q2);
+            tg->g[sl][node][0] += w * dx;
+            tg->g[sl][node][1] += w * dy;
+        });
+        for (int64_t j = j0; j < j1; j++)
+            for (int64_t i = i0; i < i1; i++) {
+                const int node = (int)((j - j0) * MPM_TILE + (i - i0));
+                const int64_t nd = j * g->nxn + i;
+                if (normals)
+                    for (int q = 0; q < nb; q++) {
+                        double *c = ct->field[ids[q]]->cs + MPM_NCS * nd;
+                        c[0] = tg->g[q][node][0];
+                        c[1] = tg->g[q][node][1];
                     }
+                /* the first body with mass at the node gives the direction */
+                tg->n[node][0] = tg->n[node][1] = 0.0;
+                for (int q = 0; q < nb; q++) {
+                    if (!(ct->field[ids[q]]->mp[4 * nd] > 0.0)) continue;
+                    const double l = hypot(tg->g[q][node][0], tg->g[q][node][1]);
+                    if (l > 0.0) {
+                        tg->n[node][0] = tg->g[q][node][0] / l;
+                        tg->n[node][1] = tg->g[q][node][1] / l;
+                    }
+                    break;
                 }
             }
-        }
+        if (!domains) continue;
+        for (int q = 0; q < nb; q++)
+            for (int e = 0; e < MPM_TILE * MPM_TILE; e++) {
+                tg->lo[q][e] = INFINITY;
+                tg->hi[q][e] = -INFINITY;
+            }
+        MPM_FOR_NEAR_NODES(s, t, slot, {
+            const double nx = tg->n[node][0], ny = tg->n[node][1];
+            const double *F = P->F;
+            const double ex = F[p] * nx + F[2 * np + p] * ny;
+            const double ey = F[np + p] * nx + F[3 * np + p] * ny;
+            const double e = P->half0[p] * fabs(ex) + P->half0[np + p] * fabs(ey);
+            /* only domains that the line through the node along n crosses */
+            const double tx = F[p] * -ny + F[2 * np + p] * nx;
+            const double ty = F[np + p] * -ny + F[3 * np + p] * nx;
+            const double et = P->half0[p] * fabs(tx) + P->half0[np + p] * fabs(ty);
+            if (fabs(dx * ny - dy * nx) > et) continue;
+            const double c = -(dx * nx + dy * ny); /* (x_p - x_i).n */
+            if (c - e < tg->lo[sl][node]) tg->lo[sl][node] = c - e;
+            if (c + e > tg->hi[sl][node]) tg->hi[sl][node] = c + e;
+        });
         for (int q = 0; q < nb; q++) {
             double *cs = ct->field[ids[q]]->cs;
             for (int64_t j = j0; j < j1; j++)
                 for (int64_t i = i0; i < i1; i++) {
-                    const double *a = acc[q][(j - j0) * MPM_TILE + (i - i0)];
+                    const int node = (int)((j - j0) * MPM_TILE + (i - i0));
                     double *c = cs + MPM_NCS * (j * g->nxn + i);
-                    c[0] = a[0];
-                    c[1] = a[1];
+                    c[5] = tg->lo[q][node];
+                    c[6] = tg->hi[q][node];
                 }
         }
     }
 }
+#undef MPM_FOR_NEAR_NODES
 
 /* The York gradient of field f at node n averaged over the 5 x 5 nodes
  * around it with the binomial weights (1, 4, 6, 4, 1)/16 in each direction
@@ -225,6 +314,16 @@ mpm_status mpm_contact_prepare(mpm_ctx *ctx, mpm_sim *s, int dilate)
         return MPM_OK;
     }
     ct->fields_from_bodies = 1;
+    if ((ct->normals == MPM_NORMALS_COLOUR || ct->detect == MPM_DETECT_DOMAINS) &&
+        ct->n_geo < s->nthreads) {
+        free(ct->geo);
+        ct->n_geo = 0;
+        ct->geo = malloc((size_t)s->nthreads * sizeof(tile_geometry));
+        if (!ct->geo)
+            return MPM_FAIL(ctx, MPM_ENOMEM, s->step, -1, "cannot allocate the contact geometry "
+                            "work space of %d threads", s->nthreads);
+        ct->n_geo = s->nthreads;
+    }
     for (int b = 0; b < MPM_MAX_BODIES; b++) {
         if (!(ct->present & (1u << b)) || ct->field[b]) continue;
         mpm_nodal *f = calloc(1, sizeof *f);
@@ -267,12 +366,14 @@ mpm_status mpm_contact_prepare(mpm_ctx *ctx, mpm_sim *s, int dilate)
 void mpm_contact_correct(mpm_sim *s, int stage)
 {
     mpm_contact *ct = &s->ct;
-    if (ct->normals == MPM_NORMALS_COLOUR && !ct->normals_done) {
-        colour_normals(s);
+    if ((ct->normals == MPM_NORMALS_COLOUR || ct->detect == MPM_DETECT_DOMAINS) &&
+        !ct->normals_done) {
+        contact_geometry(s, ct->normals == MPM_NORMALS_COLOUR, ct->detect == MPM_DETECT_DOMAINS);
         ct->normals_done = 1;
     }
     const mpm_grid *g = &s->g;
     const double inv_dt = 1.0 / s->dt;
+    const int domains = ct->detect == MPM_DETECT_DOMAINS;
     int64_t n_iface = 0, n_corr = 0;
 #pragma omp parallel for schedule(static) num_threads(s->nthreads) reduction(+ : n_iface, n_corr)
     for (int64_t k = 0; k < ct->n_ctiles; k++) {
@@ -316,8 +417,13 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                         gr[2 * kk] = gl * ct->pnormal[ids[q]][0];
                         gr[2 * kk + 1] = gl * ct->pnormal[ids[q]][1];
                     }
-                    cen[2 * kk] = cs[5] / mq; /* centroids relative to the node */
-                    cen[2 * kk + 1] = cs[6] / mq;
+                    if (domains) { /* the extents along n (contact_geometry) */
+                        cen[2 * kk] = cs[5];
+                        cen[2 * kk + 1] = cs[6];
+                    } else { /* centroids, made relative to the node below */
+                        cen[2 * kk] = cs[5] / mq;
+                        cen[2 * kk + 1] = cs[6] / mq;
+                    }
                     M += mq;
                     kk++;
                 }
@@ -354,7 +460,23 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                         if (d != c && m[d] > m[best]) best = d;
                     mu[c] = ct->mu[who[c]][who[best]];
                 }
-                {
+                double sep[MPM_MAX_BODIES];
+                if (domains) {
+                    /* gap of each body to the bodies before it (the master:
+                     * to those after it) along the node's normal: the lower
+                     * body's upper extent against the upper body's lower one */
+                    double below = -INFINITY;
+                    for (int c = 0; c < kk; c++) {
+                        if (c == 0) {
+                            double above = INFINITY;
+                            for (int d = 1; d < kk; d++) above = fmin(above, cen[2 * d]);
+                            sep[0] = above - cen[1];
+                        } else {
+                            sep[c] = cen[2 * c] - below;
+                        }
+                        below = fmax(below, cen[2 * c + 1]);
+                    }
+                } else if (ct->gap > 0.0) {
                     const int64_t ii = n % g->nxn, jj = n / g->nxn;
                     const double xi = g->ox + (double)(ii - MPM_PAD) * g->h;
                     const double yi = g->oy + (double)(jj - MPM_PAD) * g->h;
@@ -368,7 +490,7 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                                      ? ct->normals
                                      : MPM_NORMALS_HIERARCHY;
                 if (!mpm_contact_node(kk, m, v, gr, sig, mu, rule, ct->tn_tol, cen,
-                                      ct->gap * g->h))
+                                      ct->gap * g->h, domains ? sep : NULL, s->dt))
                     continue;
                 n_corr++;
                 for (int c = 0; c < kk; c++) {
@@ -403,6 +525,9 @@ void mpm_contact_release(mpm_sim *s)
         free(ct->field[b]);
         ct->field[b] = NULL;
     }
+    free(ct->geo);
+    ct->geo = NULL;
+    ct->n_geo = 0;
     free(ct->tile_bodies);
     free(ct->btiles);
     free(ct->node_bodies);
@@ -543,6 +668,15 @@ mpm_status mpm_sim_contact_gap(mpm_ctx *ctx, mpm_sim *s, double cells)
     MPM_CHECK(ctx, isfinite(cells) && cells >= 0.0, MPM_EINVAL,
               "contact gap = %g cells must be finite and >= 0 (0: off)", cells);
     s->ct.gap = cells;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_contact_detect(mpm_ctx *ctx, mpm_sim *s, int detect)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    MPM_CHECK(ctx, detect == MPM_DETECT_VELOCITY || detect == MPM_DETECT_DOMAINS, MPM_EINVAL,
+              "contact detection %d: not velocity (0) or domains (1)", detect);
+    s->ct.detect = detect;
     return MPM_OK;
 }
 

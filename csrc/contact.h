@@ -24,10 +24,15 @@
  * the centroid of body c relative to the node): the normal part of
  * v_c - v_cm is removed and the tangential part t reduced by mu dn (Coulomb:
  * the tangential impulse is at most mu times the normal impulse), or
- * removed (stick) where |t| <= mu dn.  Returns the number of bodies
+ * removed (stick) where |t| <= mu dn.  With sep != NULL (domain
+ * detection) the gap test is replaced: body c is corrected only if
+ * sep[c] [m], the gap between its particle domains and those of the bodies
+ * before it (the first body: after it) along the normal, closes within the
+ * step dt [s] at the relative approach speed.  Returns the number of bodies
  * corrected.  With two bodies and hierarchy normals (n_2 = -n_1) the
  * correction conserves the nodal momentum (to round-off). */
 int mpm_contact_node(int k, const double *m, double *v, const double *grad, const double sig[3],
-                     const double *mu, int normals, double tn_tol, const double *cen, double gap);
+                     const double *mu, int normals, double tn_tol, const double *cen, double gap,
+                     const double *sep, double dt);
 
 #endif /* MPM_CONTACT_H */

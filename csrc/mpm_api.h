@@ -322,6 +322,17 @@ mpm_status mpm_sim_contact_order(mpm_ctx *ctx, mpm_sim *sim, const int32_t *orde
  * @return MPM_OK, MPM_EINVAL (negative or non-finite). */
 mpm_status mpm_sim_contact_gap(mpm_ctx *ctx, mpm_sim *sim, double cells);
 
+typedef enum {
+    MPM_DETECT_VELOCITY = 0,    /* contact wherever two bodies have mass at a node and
+                                 * approach (Bardenhagen et al. 2000), with gap > 0 also the
+                                 * centroid displacement test */
+    MPM_DETECT_DOMAINS = 1      /* and only where the bodies' particle domains, deformed by
+                                 * F, touch along the normal by the end of the step */
+} mpm_detect;
+
+/* Contact detection, an mpm_detect.  Status: MPM_EINVAL for another value. */
+mpm_status mpm_sim_contact_detect(mpm_ctx *ctx, mpm_sim *sim, int detect);
+
 /* Contact only among the bodies that hold at least `share` of a node's
  * mass (0 <= share < 0.5; 0: every body with mass there).
  * Status: MPM_EINVAL for a share outside [0, 0.5). */

@@ -268,7 +268,10 @@ typedef struct {
     double pnormal[MPM_MAX_BODIES][2]; /* prescribed outward normals, (0, 0): computed */
     uint32_t prescribed;      /* bodies with a prescribed normal */
     double min_share;         /* bodies below this share of a node's mass skip its contact */
-    int normals_done;         /* colour normals of this step are in cs[0..1] */
+    int normals_done;         /* this step's contact geometry is in cs (contact.c) */
+    int detect;               /* mpm_detect */
+    void *geo;                /* per-thread work space of the contact geometry */
+    int n_geo;
     double gap;               /* contact only where the bodies' centroids at a node lie
                                * within gap cells along the normal; 0: velocity test only */
 } mpm_contact;

@@ -9,9 +9,10 @@ MPM, in which bodies touching one cell early and may stick together).
 """
 from ._core import InvalidInputError, as_number
 
-__all__ = ["Contact", "NORMALS", "MAX_BODIES"]
+__all__ = ["Contact", "NORMALS", "DETECT", "MAX_BODIES"]
 
 MAX_BODIES = 32
+DETECT = {"velocity": 0, "domains": 1}
 NORMALS = {"hierarchy": 0, "independent": 1, "smoothed": 2, "difference": 3, "colour": 4}
 
 
@@ -47,6 +48,14 @@ class Contact:
         combined field, n = (g_1 - g_2)/|g_1 - g_2|.  "independent": every
         body its own York normal (York et al. 1999), for comparison: wrong
         where a small body meets a large one.
+    detect : str, default "domains"
+        "domains": a body is corrected at a node only where its particle
+        domains (deformed by F) and those of the other body, within 2.5 h of
+        the node, touch along the normal by the end of the step: contact
+        starts when the surfaces meet.  "velocity": wherever both bodies
+        have mass at a node and approach (Bardenhagen et al. 2000), i.e. as
+        soon as their stencils overlap, up to about 3 cells before the
+        surfaces touch; ``gap`` then adds the centroid test.
     body_normals : dict, optional
         ``{body: (nx, ny)}``: prescribed outward normals for bodies whose
         interface direction is known (a flat slope); they replace the
@@ -59,7 +68,7 @@ class Contact:
         impulse without friction: a block on a tilted interface slid
         2-3 % too far at mu = 0.2.
     gap : float, default 0
-        Displacement test in cells: a body is corrected at a node only where
+        With ``detect="velocity"`` only: displacement test in cells; a body is corrected at a node only where
         the other bodies' mass centroid there lies within ``gap`` cells of its
         own along the normal (touching bodies: 2/3 to 1 cell).  0: the
         velocity test alone, which engages as soon as the bodies' stencils
@@ -67,7 +76,10 @@ class Contact:
     """
 
     def __init__(self, friction=0.0, pairs=None, order=None, normals="colour", gap=0.0,
-                 body_normals=None, min_share=0.2):
+                 body_normals=None, min_share=0.2, detect="domains"):
+        if detect not in DETECT:
+            raise InvalidInputError(f"detect: unknown mode {detect!r} (known: {', '.join(DETECT)})")
+        self.detect = detect
         self.min_share = as_number(min_share, "min_share")
         if not 0.0 <= self.min_share < 0.5:
             raise InvalidInputError(f"min_share: {min_share!r} must lie in [0, 0.5)")
@@ -85,6 +97,9 @@ class Contact:
             self.body_normals[b] = (nx, ny)
         self.friction = as_number(friction, "friction")
         self.gap = as_number(gap, "gap", what="a number of cells")
+        if self.gap > 0.0 and detect == "domains":
+            raise InvalidInputError("gap: the centroid test belongs to detect='velocity'; "
+                                    "detect='domains' tests the particle domains themselves")
         self.pairs = {}
         for key, mu in (pairs or {}).items():
             try:
@@ -114,11 +129,12 @@ class Contact:
         return {"friction": self.friction,
                 "pairs": {f"{a},{b}": mu for (a, b), mu in self.pairs.items()},
                 "order": list(self.order), "normals": self.normals, "gap": self.gap,
-                "min_share": self.min_share,
+                "min_share": self.min_share, "detect": self.detect,
                 "body_normals": {str(b): list(v) for b, v in self.body_normals.items()}}
 
     def __repr__(self):
         return (f"Contact(friction={self.friction}, pairs={self.pairs}, order={self.order}, "
-                f"normals={self.normals!r}, gap={self.gap}, min_share={self.min_share}, "
+                f"normals={self.normals!r}, detect={self.detect!r}, gap={self.gap}, "
+                f"min_share={self.min_share}, "
                 f"body_normals={self.body_normals})")
 

@@ -12,7 +12,8 @@
                 id (the body id; default: the index of the [[body]] table)
     [contact]   friction (every pair), pairs = {"0,1" = 0.6, ...}, order = [0, 1, ...],
                 normals = "colour"|"hierarchy"|"smoothed"|"difference"|"independent",
-                gap (cells; 0 = velocity test only), min_share, body_normals = {"0" = [nx, ny]}
+                detect = "domains"|"velocity", gap (cells, with detect = "velocity"),
+                min_share, body_normals = {"0" = [nx, ny]}
                 (without [contact], one shared field)
     [run]       t_end or steps, every, output, stop_ratio, max_energy_growth
 
@@ -31,7 +32,8 @@ __all__ = ["load_scene", "scene_from_dict"]
 
 TOP = {"grid", "solver", "material", "body", "run", "contact"}
 GRID = {"origin", "h", "nx", "ny", "bc", "wall_mu"}
-CONTACT = {"friction", "pairs", "order", "normals", "gap", "min_share", "body_normals"}
+CONTACT = {"friction", "pairs", "order", "normals", "gap", "min_share", "body_normals",
+           "detect"}
 SOLVER = {"interp", "scheme", "dt", "pic", "gravity", "damping", "mass_tol", "threads", "n_state"}
 RUN = {"t_end", "steps", "every", "output", "stop_ratio", "max_energy_growth"}
 SHAPES = {"rectangle": ("x0", "y0", "x1", "y1"), "disk": ("cx", "cy", "r"),
@@ -98,7 +100,8 @@ def scene_from_dict(data):
         contact = Contact(friction=c.get("friction", 0.0), pairs=pairs, order=c.get("order"),
                           normals=c.get("normals", "colour"), gap=c.get("gap", 0.0),
                           min_share=c.get("min_share", 0.2),
-                          body_normals=c.get("body_normals"))
+                          body_normals=c.get("body_normals"),
+                          detect=c.get("detect", "velocity" if c.get("gap") else "domains"))
     scene = Scene(grid, dt=dt, contact=contact, **s)
 
     materials = {}

@@ -5,7 +5,7 @@ import numpy as np
 
 from ._core import (InvalidInputError, _check, as_f64, c_double_ptr,
                     context, error_from, ffi, lib, make_view)
-from .contact import MAX_BODIES, NORMALS, Contact
+from .contact import DETECT, MAX_BODIES, NORMALS, Contact
 from .geometry import ParticleSet
 from .grid import Grid, interp_name, parse_interp, parse_scheme, scheme_name
 from .materials import REGISTRY, Material
@@ -344,6 +344,7 @@ class Simulation:
         _check(lib.mpm_sim_contact_order(self._ctx, self._ptr, order, len(c.order)), self._ctx)
         _check(lib.mpm_sim_contact_gap(self._ctx, self._ptr, c.gap), self._ctx)
         _check(lib.mpm_sim_contact_min_share(self._ctx, self._ptr, c.min_share), self._ctx)
+        _check(lib.mpm_sim_contact_detect(self._ctx, self._ptr, DETECT[c.detect]), self._ctx)
         for b in range(MAX_BODIES):
             nx, ny = c.body_normals.get(b, (0.0, 0.0))
             _check(lib.mpm_sim_contact_body_normal(self._ctx, self._ptr, b, nx, ny), self._ctx)

@@ -28,7 +28,7 @@ int main(void)
         const double grad[4] = {3.0 * cos(ang), 3.0 * sin(ang), -2.0 * cos(ang) + 0.3 * urand(&seed), -2.0 * sin(ang)};
         const double sig[3] = {-1.0e3 * urand(&seed), -1.0e3 * urand(&seed), 200.0 * (urand(&seed) - 0.5)};
         const double mu_pair = 0.8 * urand(&seed), mu[2] = {mu_pair, mu_pair};
-        const int c = mpm_contact_node(2, m, v, grad, sig, mu, MPM_NORMALS_HIERARCHY, 0.0, NULL, 0.0);
+        const int c = mpm_contact_node(2, m, v, grad, sig, mu, MPM_NORMALS_HIERARCHY, 0.0, NULL, 0.0, NULL, 0.0);
         const double nx = cos(ang), ny = sin(ang); /* outward normal of body 0 */
         const double rel0 = (v0[0] - v0[2]) * nx + (v0[1] - v0[3]) * ny;
         const double tn = nx * (sig[0] * nx + sig[2] * ny) + ny * (sig[2] * nx + sig[1] * ny);
@@ -75,7 +75,7 @@ int main(void)
         const double m[2] = {1.0, 0.2}, grad[4] = {1.0, 0.0, -1.0, 0.6}, sig[3] = {0, 0, 0};
         const double mu[2] = {0.0, 0.0};
         double v[4] = {1.0, 0.0, -1.0, 0.0};
-        const int c = mpm_contact_node(2, m, v, grad, sig, mu, MPM_NORMALS_INDEPENDENT, 0.0, NULL, 0.0);
+        const int c = mpm_contact_node(2, m, v, grad, sig, mu, MPM_NORMALS_INDEPENDENT, 0.0, NULL, 0.0, NULL, 0.0);
         const double py = m[0] * v[1] + m[1] * v[3];
         CHECK(c == 2 && fabs(py) > 1e-3, "independent normals: expected a momentum error, got %g", py);
     }
@@ -83,7 +83,7 @@ int main(void)
     {
         const double m[2] = {1.0, 1.0}, grad[4] = {0, 0, 0, 0}, sig[3] = {0, 0, 0}, mu[2] = {0.5, 0.5};
         double v[4] = {1.0, 0.0, -1.0, 0.0};
-        CHECK(mpm_contact_node(2, m, v, grad, sig, mu, MPM_NORMALS_HIERARCHY, 0.0, NULL, 0.0) == 0 && v[0] == 1.0,
+        CHECK(mpm_contact_node(2, m, v, grad, sig, mu, MPM_NORMALS_HIERARCHY, 0.0, NULL, 0.0, NULL, 0.0) == 0 && v[0] == 1.0,
               "zero normal: corrected");
     }
     return check_report("t6_contact");

@@ -73,7 +73,8 @@ class Params:
     pic: float = 0.0                # PIC fraction of the velocity update [-], 0 = FLIP
     contact: bool = True            # multi-body contact (False: one shared field)
     friction: float = 0.0           # Coulomb coefficient between the disks [-]
-    normals: str = "hierarchy"      # "hierarchy" or "independent"
+    normals: str = "colour"         # contact normals (pympm.Contact)
+    min_share: float = 0.2          # contact among bodies with this share of a node's mass [-]
     gap: float = 0.0                # contact displacement test [cells], 0 = velocity test only
     mass_tol: float = 0.0           # light-node guard [-]; 0 for exact momentum
     every: int = 10                 # history sampling [steps]
@@ -147,7 +148,8 @@ def setup(p):
     """The scene: two disks as bodies 0 and 1, contact or one shared field."""
     n = int(round(1.0 / p.h))
     grid = pympm.Grid(h=p.h, nx=n, ny=n)
-    contact = pympm.Contact(friction=p.friction, normals=p.normals, gap=p.gap) if p.contact else None
+    contact = (pympm.Contact(friction=p.friction, normals=p.normals, gap=p.gap,
+                             min_share=p.min_share) if p.contact else None)
     sc = pympm.Scene(grid, interp=p.interp, scheme=p.scheme, dt=p.dt, pic=p.pic,
                      mass_tol=p.mass_tol, threads=p.threads, contact=contact)
     mat = material(p)
