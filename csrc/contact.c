@@ -69,7 +69,7 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
         const double dx = v[2 * c] - cx, dy = v[2 * c + 1] - cy;
         const double dn = dx * nx + dy * ny;
         if (!(dn > 0.0)) continue; /* separating or at rest: free */
-        if (sep && sep[c] - dt * dn * M / (M - m[c]) > 0.0) continue; /* apart after the step */
+        if (sep && sep[c] - dt * dn * M / (M - m[c]) > gap) continue; /* apart after the step */
         if (!sep && gap > 0.0) {
             /* displacement test: the centroid of the other bodies' mass at
              * the node must lie within gap of this body's along n */
@@ -129,6 +129,12 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
  * it: R + 1 + slack <= MPM_TILE cells), so the result does not depend on
  * the thread count. */
 #define MPM_COLOUR_R 2.5
+/* Domains closer than this [cells] count as touching: the F-deformed
+ * domains of two bodies pressed together do not tile exactly, and with a
+ * zero allowance contact flickered at a sliding interface (grid-aligned
+ * incline, mu = 0.4: the sliding acceleration 2.0 % too high; 0.5 % with
+ * 0.05 h, the same with 0.25 h). */
+#define MPM_TOUCH_TOL 0.05
 typedef struct {
     double g[MPM_MAX_BODIES][MPM_TILE * MPM_TILE][2];
     double lo[MPM_MAX_BODIES][MPM_TILE * MPM_TILE], hi[MPM_MAX_BODIES][MPM_TILE * MPM_TILE];
@@ -490,7 +496,7 @@ void mpm_contact_correct(mpm_sim *s, int stage)
                                      ? ct->normals
                                      : MPM_NORMALS_HIERARCHY;
                 if (!mpm_contact_node(kk, m, v, gr, sig, mu, rule, ct->tn_tol, cen,
-                                      ct->gap * g->h, domains ? sep : NULL, s->dt))
+                                      (domains ? MPM_TOUCH_TOL : ct->gap) * g->h, domains ? sep : NULL, s->dt))
                     continue;
                 n_corr++;
                 for (int c = 0; c < kk; c++) {

@@ -27,8 +27,8 @@
  * removed (stick) where |t| <= mu dn.  With sep != NULL (domain
  * detection) the gap test is replaced: body c is corrected only if
  * sep[c] [m], the gap between its particle domains and those of the bodies
- * before it (the first body: after it) along the normal, closes within the
- * step dt [s] at the relative approach speed.  Returns the number of bodies
+ * before it (the first body: after it) along the normal, closes to within
+ * gap [m] in the step dt [s] at the relative approach speed.  Returns the number of bodies
  * corrected.  With two bodies and hierarchy normals (n_2 = -n_1) the
  * correction conserves the nodal momentum (to round-off). */
 int mpm_contact_node(int k, const double *m, double *v, const double *grad, const double sig[3],

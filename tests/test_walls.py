@@ -20,11 +20,11 @@ H = 0.01
 def _column(interp, wall, steps):
     bc = {"xmin": wall, "ymin": wall}
     mu = {"xmin": 0.3, "ymin": 0.3} if wall == "friction" else None
-    grid = pympm.Grid(h=H, nx=60, ny=30, bc=bc, wall_mu=mu)
+    grid = pympm.Grid(h=H, nx=120, ny=60, bc=bc, wall_mu=mu)
     mat = pympm.MohrCoulomb(E=2e6, nu=0.3, rho=2000.0, c=0.0, phi=30.0)
     dt = 0.3 * H / mat.wave_speed()
     scene = pympm.Scene(grid, interp=interp, dt=dt, gravity=(0.0, -9.81))
-    scene.add_particles(rectangle(0.0, 0.0, 0.1, 0.2, H), mat)
+    scene.add_particles(rectangle(0.0, 0.0, 0.2, 0.4, H), mat)
     sim = scene.build()
     low = []
     sim.run(steps, every=100,
@@ -38,7 +38,7 @@ def test_no_point_leaves_through_a_slip_wall(interp):
     assert sim.step == 10_000
     assert low.min() >= 0.0, f"{interp}: a centre at {low.min():.3e} m, past the wall"
     # the column did collapse: points spread along the floor, away from the wall
-    assert sim.pos[0].max() > 0.15, f"{interp}: runout {sim.pos[0].max():.3f} m"
+    assert sim.pos[0].max() > 0.3, f"{interp}: runout {sim.pos[0].max():.3f} m"
 
 
 @pytest.mark.parametrize("wall", ["fixed", "friction"])

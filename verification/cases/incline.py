@@ -82,7 +82,9 @@ class Params:
     ppc: int = 2                  # points per cell and direction
     interp: str = "ugimp"
     scheme: str = "usf"
-    normals: str = "hierarchy"
+    normals: str = "colour"       # contact normals, detection, min_share (pympm.Contact)
+    detect: str = "domains"
+    min_share: float = 0.2
     gap: float = 0.0              # contact displacement test [cells]
     E: float = 1e7                # Young's modulus of both bodies [Pa] (see the module text)
     nu: float = 0.3
@@ -141,6 +143,11 @@ def _gravity(theta_deg):
     return (G * np.sin(th), -G * np.cos(th))
 
 
+def _contact(p, mu):
+    return pympm.Contact(friction=mu, normals=p.normals, gap=p.gap, detect=p.detect,
+                         min_share=p.min_share)
+
+
 def run(p=None):
     """Settle, release and follow the block; see the module docstring."""
     p = p or Params()
@@ -151,7 +158,7 @@ def run(p=None):
     settle_mu = p.mu if sticks(p) else p.settle_mu
     scene = pympm.Scene(grid, interp=p.interp, scheme=p.scheme, dt=dt,
                         gravity=_gravity(p.theta), damping=p.settle_damping,
-                        contact=pympm.Contact(friction=settle_mu, gap=p.gap))
+                        contact=_contact(p, settle_mu))
     scene.add_particles(rectangle(0.0, 0.0, p.slab[0], p.slab[1], p.h, p.ppc), mat, body=0)
     scene.add_particles(rectangle(p.x_block, p.slab[1], p.x_block + p.block[0],
                                   p.slab[1] + p.block[1], p.h, p.ppc), mat, body=1)
@@ -159,7 +166,7 @@ def run(p=None):
     t0 = time.perf_counter()
     blk = sim.body[0] == 1
     x_start = sim.pos[0][blk].mean()
-    _settle_and_release(sim, p, pympm.Contact(friction=p.mu, normals=p.normals, gap=p.gap))
+    _settle_and_release(sim, p, _contact(p, p.mu))
     x0 = sim.pos[0][blk].mean()
     n_run = int(round(p.t_end / dt))
     marks = np.unique(np.linspace(0, n_run, p.samples).round().astype(int))

@@ -45,6 +45,8 @@ class Params:
     normals: str = "colour"
     gap: float = 0.0              # contact displacement test [cells]
     prescribe: bool = False       # prescribe the slab's normal (out of the slope)
+    min_share: float = 0.2        # contact min_share (pympm.Contact)
+    detect: str = "domains"       # contact detection (pympm.Contact)
     E: float = 1e7                # Young's modulus of both bodies [Pa]
     nu: float = 0.3
     rho: float = 2000.0           # [kg/m^3]
@@ -164,8 +166,9 @@ def run(p=None):
     p = p or Params()
     settle_mu = p.mu if incline.sticks(p) else p.settle_mu
     bn = {0: tuple(frame(p.alpha)[1])} if p.prescribe else None
-    sim, dt = build(p, pympm.Contact(friction=settle_mu, normals=p.normals, gap=p.gap,
-                                     body_normals=bn))
+    kw = dict(normals=p.normals, gap=p.gap, body_normals=bn, min_share=p.min_share,
+              detect=p.detect)
+    sim, dt = build(p, pympm.Contact(friction=settle_mu, **kw))
     tdir = frame(p.alpha)[0]
     blk = sim.body[0] == 1
 
@@ -176,7 +179,7 @@ def run(p=None):
     s_start = along()
     sim.run(int(round(p.settle_time / dt)))
     sim.set_solver(damping=0.0, gravity=gravity(p))
-    sim.set_contact(pympm.Contact(friction=p.mu, normals=p.normals, gap=p.gap, body_normals=bn))
+    sim.set_contact(pympm.Contact(friction=p.mu, **kw))
     sim.set_time(0.0, 0)
     s0 = along()
     n_run = int(round(p.t_end / dt))
