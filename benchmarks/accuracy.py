@@ -96,15 +96,17 @@ def _footing_measure(r):
     return r.n_particles, r.steps, footing.error(r), r.failure
 
 
-# The disk collision's contact variants: the velocity test alone (the
-# paper's criterion, the case's default), with the displacement test of one
-# cell, and one shared nodal field (no contact).
-DISK_VARIANTS = {"gap0": dict(contact=True, gap=0.0), "gap1": dict(contact=True, gap=1.0),
-                 "1field": dict(contact=False)}
+# The disk collision's contact variants: the default contact (colour
+# normals, detection from the particle domains); the paper's algorithm (York
+# normals, the velocity test alone, every body at every node); the same with
+# the centroid displacement test of one cell; one shared nodal field.
+_SEED = dict(contact=True, normals="hierarchy", detect="velocity", min_share=0.0)
+DISK_VARIANTS = {"domains": dict(contact=True), "velocity": dict(_SEED, gap=0.0),
+                 "gap1": dict(_SEED, gap=1.0), "1field": dict(contact=False)}
 DISK_EVERY = 100             # history samples every 100 steps (35 per run)
 
 
-def _disks_params(res, ppc, interp, scheme, pic, variant="gap0"):
+def _disks_params(res, ppc, interp, scheme, pic, variant="domains"):
     return replace(disks.Params(), h=res, ppc=ppc, interp=interp, scheme=scheme, pic=pic,
                    every=DISK_EVERY, snapshots=(), raise_errors=True,
                    **DISK_VARIANTS[variant])
@@ -160,7 +162,7 @@ GRIDS = {
     # gauss1 is MPM bit for bit; h = 0.00625 only with the displacement test
     # (every run without it fails from h = 0.025 on)
     "disks": [((0.05, 0.025, 0.0125), (2,), ("mpm", "ugimp", "gauss2"), _schemes(pic=False),
-               ("gap0", "gap1")),
+               ("domains", "velocity", "gap1")),
               ((0.00625,), (2,), ("ugimp", "gauss2"), _schemes(pic=False)[:1], ("gap1",)),
               ((0.05, 0.025), (2,), ("mpm", "ugimp"), _schemes(pic=False)[:1], ("1field",))],
 }
@@ -169,7 +171,7 @@ QUICK_GRIDS = {
     "column": [((16,), (2,), ("ugimp",), [("usf", 0.0)])],
     "incline": [],
     "footing": [],
-    "disks": [((0.05,), (2,), ("ugimp",), [("usf", 0.0)], ("gap0", "gap1"))],
+    "disks": [((0.05,), (2,), ("ugimp",), [("usf", 0.0)], ("domains", "velocity", "gap1"))],
 }
 
 

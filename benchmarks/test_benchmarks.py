@@ -66,7 +66,7 @@ def test_failed_run_is_recorded_not_raised():
 def test_disks_in_the_sweep():
     out = accuracy.run_all(quick=True, cases=("disks",))
     recs = out["records"]
-    assert {r["variant"] for r in recs} == {"gap0", "gap1"}
+    assert {r["variant"] for r in recs} == {"domains", "velocity", "gap1"}
     for r in recs:
         assert not r["failure"] and r["steps"] == 3500 and r["particles"] == 416
         # the error is the energy change the rebound and energy records measure
@@ -77,9 +77,9 @@ def test_disks_in_the_sweep():
 
 
 def test_disks_blow_up_is_a_failure_not_a_result():
-    # the velocity test alone at h = 0.025 with uGIMP: a particle leaves the
-    # grid at t = 2.2 s (docs/DEVELOPMENT.md, Contact)
-    r = accuracy.run_one("disks", 0.025, 2, "ugimp", "usf", 0.0, "gap0")
+    # the paper's velocity test alone at h = 0.025 with uGIMP: a particle
+    # leaves the grid at t = 2.2 s (docs/DEVELOPMENT.md, Contact)
+    r = accuracy.run_one("disks", 0.025, 2, "ugimp", "usf", 0.0, "velocity")
     assert r["error"] is None and r["failure"].split(":")[0] in stability.UNSTABLE_NAMES
     assert 1000 < r["steps"] < 3500
     rows = accuracy.table([r])

@@ -18,21 +18,18 @@ def contact_run():
 def test_contact_flip_ugimp(contact_run):
     r, p = contact_run, contact_run.params
     assert not r.failure, r.failure
-    # momentum: round-off (measured 5.5e-16)
+    # momentum: round-off (measured 5.6e-16)
     assert case.momentum_error(r) <= case.TOL, case.momentum_error(r)
-    # contact is detected when the rigidly moving body fields first share a
-    # node (velocity-based detection), not when the surfaces touch at t_c:
-    # measured 1.010 s against the geometric 1.001 s, t_c = 1.586 s
-    t_ov = case.overlap_time(p)
-    fc = case.first_contact(r)
-    slack = p.every * p.dt + p.dt
-    assert t_ov <= fc["shared"] <= t_ov + slack, (t_ov, fc)
-    assert fc["corrected"] == fc["shared"], fc
-    # the kinetic energy falls between detection and t_c (measured 1.130 s)
+    # contact is detected from the particle domains: the first correction
+    # comes within one cell of the rigid-motion touch t_c = 1.586 s
+    # (measured 1.50 s, sampled every 10 steps), long after the stencils
+    # first share a node (1.01 s)
     t_c = case.rigid_contact_time(p)
     assert math.isclose(t_c, 1.586, abs_tol=5e-4)
-    assert t_ov < fc["kinetic"] < t_c, fc
-    # compression: the kinetic energy nearly vanishes (measured 4.3 % of KE_0)
+    fc = case.first_contact(r)
+    assert fc["shared"] < fc["corrected"], fc
+    assert abs(fc["corrected"] - t_c) <= case.touch_window(p), (fc, t_c)
+    # compression: the kinetic energy nearly vanishes
     t_min, ke_min = case.kinetic_minimum(r)
     assert ke_min < 0.1 * r.kinetic[0] and t_c < t_min, (t_min, ke_min)
     # rebound and separation: velocities reversed, centres beyond 2 r + h
@@ -42,8 +39,28 @@ def test_contact_flip_ugimp(contact_run):
     t_sep = case.separation_time(r)
     assert t_min < t_sep < p.t_end, t_sep
     assert r.corrected[-1] == 0
-    # energy after separation (measured 1 - E_end/E_0 = 0.0062)
-    assert abs(case.energy_loss(r)) < case.ENERGY_TOL, case.energy_loss(r)
+    assert 0.0 < case.energy_loss(r) < case.ENERGY_TOL, case.energy_loss(r)
+
+
+@pytest.mark.parametrize("interp", ["mpm", "ugimp", "gauss2"])
+@pytest.mark.parametrize("h", [0.05, 0.025, 0.0125])
+def test_collision_completes_on_every_grid(h, interp):
+    """The Sulsky collision on 20, 40 and 80 cells a side with the default
+    contact (the finer grids blew up with the stencil-overlap detection):
+    momentum to round-off, the first correction within one cell of the
+    touch, energy lost and never gained; see GRID_LOSS in the case for the
+    measured losses (the 2 % of issue 12 is met on the finest grid only)."""
+    r = case.run(replace(case.Params(), h=h, interp=interp))
+    if (h, interp) in case.GRID_FAILS:
+        pytest.xfail(case.GRID_FAILS[(h, interp)])
+    assert not r.failure, r.failure
+    assert case.momentum_error(r) <= case.TOL, case.momentum_error(r)
+    fc = case.first_contact(r)
+    t_c = case.rigid_contact_time(r.params)
+    assert abs(fc["corrected"] - t_c) <= case.touch_window(r.params), (fc, t_c)
+    assert r.total.max() <= r.total[0] * (1 + 1e-9), r.total.max() / r.total[0]
+    assert 0.0 < case.energy_loss(r) < case.GRID_LOSS[h], case.energy_loss(r)
+    assert r.distance[-1] > 2 * r.params.radius + r.params.h
 
 
 def test_single_field_interacts():
@@ -67,8 +84,6 @@ def test_pic_blend_dissipates(contact_run):
     r = case.run(replace(case.Params(), pic=case.PIC))
     assert not r.failure, r.failure
     assert case.momentum_error(r) <= case.TOL
-    fc = case.first_contact(r)
-    assert fc["corrected"] == fc["shared"], fc
     assert case.energy_loss(r) > case.PIC_LOSS > case.energy_loss(contact_run), \
         (case.energy_loss(r), case.energy_loss(contact_run))
     assert r.distance[-1] > 2 * r.params.radius + r.params.h
@@ -79,19 +94,21 @@ def test_contact_engages_with_pic_005():
     round-off stress of rigid flight (~1e-13 Pa, either sign) made the first
     contact nodes look tensile (with pic = 0.05 the disks interpenetrated
     until t = 2.01 s).  It is now 1e-9 x the largest Young's modulus."""
-    r = case.run(replace(case.Params(), pic=0.05))
+    r = case.run(replace(case.Params(), pic=0.05, detect="velocity", min_share=0.0))
     fc = case.first_contact(r)
     assert fc["corrected"] == fc["shared"], fc
 
 
 @pytest.mark.parametrize("h", [0.05, 0.025])
 def test_displacement_test_engages_at_the_touch(h):
-    """With the displacement test (gap = 1 cell) contact starts within
+    """With velocity detection and the centroid displacement test (gap = 1
+    cell) contact starts within
     0.1 s of the rigid-motion touch (measured 1.50 s at h = 0.05, 1.56 s at
     h = 0.025, t_c = 1.586 s), momentum is kept to round-off, the disks
     rebound and separate, and the finer grid, which fails with the velocity
     test alone, completes."""
-    r = case.run(replace(case.Params(), h=h, gap=1.0))
+    r = case.run(replace(case.Params(), h=h, gap=1.0, detect="velocity", normals="hierarchy",
+                         min_share=0.0))
     assert not r.failure, r.failure
     fc = case.first_contact(r)
     t_c = case.rigid_contact_time(r.params)

@@ -19,9 +19,11 @@
 # (10 956 points; the paper has 10 977); undrained clay E = 20 MPa, ν = 0.40,
 # ρ0 = 1900 kg/m³, c = 100 kPa, φ = 1°, ψ = 0° (body 0); drained sand, same E, ν,
 # ρ0, c = 0, φ = 35°, ψ = 5°, dilation cut-off at e0 = 0.5, e_max = 0.8 (body 1);
-# frictional contact clay–sand μ = 0.6; Δt = 0.002 s.  Initial stress by gradually
-# applied gravity with damping (elastic stand-in), then switch to Mohr–Coulomb and
-# raise the clay density (the trigger).
+# frictional contact clay–sand μ = 0.6 with pympm's default contact (colour-gradient
+# normals, detection from the particle domains, `min_share` 0.2; section 7 compares
+# the earlier setting); Δt = 0.002 s.  Initial stress by gradually applied gravity
+# with damping (elastic stand-in), then switch to Mohr–Coulomb and raise the clay
+# density (the trigger).
 
 # %%
 import os
@@ -51,7 +53,8 @@ print(f"grid {P.scene.geometry.nx} x {P.scene.geometry.ny} cells, h = {P.scene.g
       f"{P.scene.geometry.ppc}^2 points per cell, dt = {P.scene.dt} s, interp {P.scene.interp}, "
       f"threads {P.scene.threads}")
 print("contact: clay-sand mu =", P.mu, "| hierarchy (master first):",
-      ["clay" if b == geo.CLAY else "sand" for b in P.order])
+      ["clay" if b == geo.CLAY else "sand" for b in P.order],
+      f"| normals {P.normals!r}, detect {P.detect!r}, min_share {P.min_share:g}")
 
 
 def fmt(v, nd=2):
@@ -118,17 +121,24 @@ fig.tight_layout()
 # enabled and the clay density is raised to a trial value.  **Criterion:** the slide
 # has started if the largest displacement of any clay point exceeds one cell (h) within
 # a short run (3 s; quick mode: 1 m within 1.5 s).  **Bisection** over the bracket
-# [1900, 8000] kg/m³ (1900, the natural density, stands; 8000 slides), to a
+# [1900, 8000] kg/m³ (1900, the natural density, should stand; 8000 slides), to a
 # tolerance of 50 kg/m³; the reported density is the upper end of the final bracket.
+# If the natural density already meets the criterion (it does with pympm's new
+# contact defaults, section 7), there is nothing to bisect: the trigger is at or
+# below 1900 kg/m³, and the runout bisection below starts from 1900.
 
 # %%
 w = time.perf_counter()
-trig = L.find_trigger(st, P, log=print)
+trig = L.find_trigger(st, P, log=print, allow_low=True)
 WALL["trigger bisection"] = time.perf_counter() - w
 RHO = trig["density"]
-print(f"\ntrigger density: {RHO:.0f} kg/m^3 (bracket {trig['bracket'][0]:.0f}-"
-      f"{trig['bracket'][1]:.0f}; criterion: {trig['criterion']}); "
-      f"{len(trig['trials'])} runs, {WALL['trigger bisection']:.1f} s")
+if trig["met_at_low_end"]:
+    print(f"\nthe natural density {RHO:.0f} kg/m^3 already slides ({trig['criterion']}): "
+          f"trigger <= {RHO:.0f} kg/m^3, no bisection; {WALL['trigger bisection']:.1f} s")
+else:
+    print(f"\ntrigger density: {RHO:.0f} kg/m^3 (bracket {trig['bracket'][0]:.0f}-"
+          f"{trig['bracket'][1]:.0f}; criterion: {trig['criterion']}); "
+          f"{len(trig['trials'])} runs, {WALL['trigger bisection']:.1f} s")
 
 # %%
 tr = np.array([(r, d) for r, d, _, _ in trig["trials"]])
@@ -172,7 +182,7 @@ print(f"\nslide-run density: {RHO_RUN:.0f} kg/m^3 ({RHO_RUN / 1900:.2f} x 1900; 
 # its peak, after 1 s; the particle kinetic energy itself keeps a floor of elastic
 # ringing and FLIP noise (`slide.py`).  Snapshots every 0.5 s plus t = 0, 2.9, 5.8,
 # 9.0 s and the last state go to `build/casestudy/slide.h5` with an XDMF sidecar
-# (ParaView); the energy history (every 10 steps) to `/history` in the same file.
+# (ParaView); the energy history (every 25 steps) to `/history` in the same file.
 
 # %%
 P = replace(P, clay_density=RHO_RUN)
@@ -364,7 +374,8 @@ print(f"area balance: run {100 * M['area_change']:+.2f} % (surface area end vs t
 # %% [markdown]
 # ## 5. Sensitivity (one at a time, runs to the stop criterion or 12 s, without output)
 #
-# Clay density, interface friction, the contact hierarchy, clay cohesion and the
+# Clay density, interface friction, the contact hierarchy, the contact setting
+# (the earlier one, and `min_share` 0 alone; section 7), clay cohesion and the
 # interpolation, each changed alone from the default run; and a mesh check with the
 # cells halved (160 × 64, 3 × 3 points, Δt = 0.001 s, its own initial stress) at the
 # same density.  Quick mode runs one variant only.
@@ -378,11 +389,14 @@ def variant(label, **kw):
     return label, q
 
 
-VARIANTS = [variant(f"clay density {RHO:.0f} (trigger)", clay_density=RHO),
+VARIANTS = [variant(f"clay density {RHO:.0f} (" + ("natural, slides" if trig["met_at_low_end"] else "trigger") + ")",
+                    clay_density=RHO),
             variant(f"clay density {RHO_RUN + 1000:.0f}", clay_density=RHO_RUN + 1000),
             variant("mu = 0.4", mu=0.4),
             variant("mu = 0.8", mu=0.8),
             variant("clay master", order=(geo.CLAY, geo.SAND)),
+            variant("old contact", normals="hierarchy", detect="velocity", min_share=0.0),
+            variant("min_share = 0", min_share=0.0),
             variant("clay c = 80 kPa", scene={"clay_c": 80e3}),
             variant("clay c = 120 kPa", scene={"clay_c": 120e3}),
             variant("interp mpm", scene={"interp": "mpm"}),
@@ -394,7 +408,7 @@ SENS = [("default", P, res, ev)]
 for label, q in VARIANTS:
     r = L.run(st, q, keep=())
     SENS.append((label, q, r, L.evaluate(r)))
-    print(f"{label:22s} {r.wall:5.1f} s  {r.stopped}")
+    print(f"{label:36s} {r.wall:5.1f} s  {r.stopped}")
 WALL["sensitivity"] = time.perf_counter() - w
 
 # %%
@@ -409,11 +423,11 @@ if not QUICK:
     print(f"cells halved: {stf.built.sim.n} points, settle {stf.steps} steps, run {rf.wall:.1f} s, "
           f"{rf.stopped}")
 
-print(f"\n{'variant':26s} {'runout':>7s} {'crest':>7s} {'clay x1%':>8s} {'d_clay':>7s} {'RMS':>6s} "
+print(f"\n{'variant':36s} {'runout':>7s} {'crest':>7s} {'clay x1%':>8s} {'d_clay':>7s} {'RMS':>6s} "
       f"{'area%':>6s} {'cut':>5s} {'end':>8s} {'t_end':>6s}")
 for label, q, r, e in SENS:
     m = e["metrics"]
-    print(f"{label:26s} {m['runout']:7.2f} {m['crest_retreat']:7.2f} {m['clay_front_p1']:8.1f} "
+    print(f"{label:36s} {m['runout']:7.2f} {m['crest_retreat']:7.2f} {m['clay_front_p1']:8.1f} "
           f"{r.history['disp_clay'][-1]:7.2f} {m['rms_run_vs_survey']:6.2f} "
           f"{100 * m['area_change']:+6.2f} {r.history['n_cut'][-1]:5d} "
           f"{r.stopped if not r.failure else 'FAILED':>8s} {r.history['t'][-1]:6.2f}")
@@ -502,56 +516,178 @@ for t in sorted(res.snaps)[1:]:
 
 # %% [markdown]
 # Point by point, as seen in the full-resolution default run (figures and numbers
-# above; `casestudy/README.md` records them).  The geometry is the *second
-# revision* of the reconstruction (`data/README.md`): a clay body over the whole
-# face on a tri-linear clay–sand interface (8° under the sand apron, 24° under the
-# face, 60° at the back) cropping out on the apron at x = 93 m.  The slide runs at
-# the density found by the runout bisection (4 466 kg/m³, 2.35 × the paper's ρ0);
-# the smallest density that starts the slide by the one-cell criterion is
-# 2 615 kg/m³ (1.38 ×).
+# above; `casestudy/README.md` records them), with pympm's default contact
+# (colour-gradient normals, `detect="domains"`, `min_share` 0.2).  The geometry is
+# the *second revision* of the reconstruction (`data/README.md`): a clay body over
+# the whole face on a tri-linear clay–sand interface (8° under the sand apron, 24°
+# under the face, 60° at the back) cropping out on the apron at x = 93 m.  The
+# natural density 1900 kg/m³ already starts the slide by the one-cell criterion
+# (3.27 m in 3 s), so there is no trigger bisection; the slide runs at the density
+# found by the runout bisection, 2 567 kg/m³ (1.35 × the paper's ρ0).  Section 7
+# shows that both come from `min_share`, and what else changed.
 #
-# 1. *Slip starts at the interface* — **yes.** At 2.9 s the clay has moved 8.0 m
-#    (median) while the sand under the face has moved 0.33 m: the clay slips on the
-#    sand.  Only 127 of the 10 136 sand points are plastic at 2.9 s (half of them
-#    starting inland of x = 148 m, at the 60° back), so the sand's plastic
-#    deformation is of little importance then, as in the paper.  The clay, however, yields through most of
-#    its body (554 of 820 points plastic at 2.9 s), more than the paper's "some
-#    plastic deformations taking place in the clay".
+# 1. *Slip starts at the interface* — **yes.** At 2.9 s the clay has moved 7.5 m
+#    (median) while the sand under the face has moved 0.66 m: the clay slips on the
+#    sand.  But 818 of the 10 136 sand points are plastic at 2.9 s (269 of them at
+#    the upper slope), far more than with the earlier contact (127), so the sand's
+#    plastic deformation is no longer "of little importance" then.  The clay yields
+#    through most of its body (549 of 820 points plastic at 2.9 s), more than the
+#    paper's "some plastic deformations taking place in the clay".
 # 2. *The clay slides down over the sand* — **yes**: its front (1st percentile)
-#    moves from 100.1 m to 98.8 m by 2.9 s and passes the toe of the slope
-#    (x = 90 m) at 5.8 s (the runout bisection's criterion, so this is by
+#    moves from 100.1 m to 95.8 m by 2.9 s and passes the toe of the slope
+#    (x = 90 m) at 5.40 s (the runout bisection asks for 5.8 s, so this is by
 #    construction of the density, not a result).
-# 3. *Sand at the beach deforms plastically and helps stop the slide* — **yes**:
-#    plastic beach sand grows from 4 points at 2.9 s to 61 at 5.8 s and 187 at
-#    9.0 s, while the clay decelerates on the beach (sliding kinetic energy 85 % of
-#    its peak at 5.8 s, 9 % at 9.0 s).  The relative weight of the beach sand's
-#    normal forces and the basal friction in stopping it was not separated.
+# 3. *Sand at the beach deforms plastically and helps stop the slide* — **partly**:
+#    plastic beach sand grows from 25 points at 2.9 s to 118 at 5.8 s and 135 at the
+#    end, but the clay is nearly at rest when it reaches the beach (sliding kinetic
+#    energy 98 % of its peak at 2.9 s, 7 % at 5.8 s): it stops at the toe rather
+#    than on the beach.
 # 4. *Plastic zone in the sand at the upper slope (x = 130–150 m), between 5.8 and
-#    9.0 s* — **yes, but not only then**: 39 plastic sand points there at 2.9 s,
-#    124 at 5.8 s, 146 at 9.0 s, under the 60° back left exposed by the clay; the
-#    crest metric retreats 21 m because the scarp at the clay's back (and that sand) moved, against
+#    9.0 s* — **no, earlier**: 269 plastic sand points there at 2.9 s, 326 at
+#    5.8 s, 327 at the end, under the 60° back left exposed by the clay; the crest
+#    metric retreats 26.3 m (the scarp at the clay's back and that sand), against
 #    7.3 m in the post-slide reconstruction.
-# 5. *Clay at rest between x = 70 and 90 m, after about 9 s* — **the position
-#    yes, the time 0.8 s later**: the stop criterion (sliding kinetic energy below
-#    1 % of its peak) is met at 9.80 s, not within 9 s; at 9.0 s the front is at
-#    78.5 m and still moving slowly (9 % of the peak sliding energy).  At rest the
-#    front is at 77.9 m (1st percentile; seaward-most clay point 73.8 m), the toe of
-#    the deposit runs out 27.8 m, the RMS misfit to the post-slide reconstruction is
-#    2.34 m (the pre-slide profile: 4.94 m) and the area below the surface is
-#    2.0 % larger than at t = 0 (dilation, and 321 sand points past the cut-off).
+# 5. *Clay at rest between x = 70 and 90 m, after about 9 s* — **at the landward
+#    edge of the range, and 2.65 s early**: the stop criterion is met at 6.35 s;
+#    at rest the front is at 89.6 m (1st percentile; seaward-most clay point
+#    86.1 m), just past the toe, the toe of the deposit runs out 14.4 m (the
+#    reconstruction: 20.1 m), the RMS misfit to the post-slide reconstruction is
+#    2.09 m (the pre-slide profile: 4.94 m), the area below the surface is
+#    unchanged (−0.00 %), but the particle area Σ V0 det F has grown 12.5 %:
+#    isolated cut-off sand points inflate (largest void ratio 388) while sinking
+#    through the dense sand (section 7).  650 sand points are past the cut-off.
 #    The "newly formed interface with an inclination opposite to the original
 #    slope" was not checked.
 #
-# What differs and why: the density that brings the clay to the beach is 2.35 × the
-# natural one, far more than the paper's "the clay became heavier" with rain
-# suggests; the paper does not give its trigger density.  The clay's
-# 100 kPa undrained cohesion holds this reconstruction's body up to 2 615 kg/m³,
-# and between 2 615 and 4 466 kg/m³ the slide starts but stops on the apron: with
-# μ = 0.6 (31°) on a mostly flatter interface, the clay's runout is set by how
-# much heavier it is.  The reconstruction's interface was chosen among a few
-# variants (data/README.md) on its behaviour at 1900 kg/m³ and its size, not on the
-# final position; the slide density was chosen by a criterion that uses the
-# paper's 5.8 s; the final position, stop time, runout and misfit are results.
+# What differs and why: with the default contact the density that brings the
+# clay to the beach is 1.35 × the natural one (2 567 kg/m³, against 4 466 with the
+# earlier contact), still above a saturated clay (≈ 2 100–2 300 kg/m³).  Both
+# densities come down, and the natural density starts the slide, because of
+# `min_share` (section 7): a body with less than 20 % of a node's mass takes no
+# part in contact there, which on this grid (h = 2.5 m) is most of the clay–sand
+# interface (contact nodes 164 → 60 in the first 3 s at 1900 kg/m³), and the
+# bodies partly pass through each other.  The grid-independent normals and the
+# domain detection alone leave the densities where they were (2 615 and
+# 4 382 kg/m³, section 7).  The reconstruction's interface was chosen among a few
+# variants (data/README.md) on its behaviour at 1900 kg/m³ with the earlier
+# contact and its size, not on the final position; the slide density was chosen
+# by a criterion that uses the paper's 5.8 s; the final position, stop time,
+# runout and misfit are results.
+
+# %% [markdown]
+# ## 7. The earlier contact and the default one
+#
+# The published figures of this case study were measured with
+# `pympm.Contact(..., normals="hierarchy", detect="velocity", min_share=0)`: York
+# mass-gradient master–slave normals, contact wherever both bodies have mass at a
+# node and approach.  pympm's defaults are now `normals="colour"` (the density
+# gradient of the particle positions smoothed by a radial kernel, independent of
+# the grid's orientation), `detect="domains"` (contact only where the bodies'
+# particle domains touch along the normal) and `min_share=0.2` (a body with less
+# than 20 % of a node's mass takes no part in contact there).  The earlier contact
+# slid 10–20 % short on interfaces at 15–45° to the grid; this interface dips 8, 24
+# and 60°.  `slide.Params(normals="hierarchy", detect="velocity", min_share=0.0)`
+# runs the earlier setting.
+#
+# Below, the **earlier figures are quoted constants** (measured with the same code
+# otherwise, full resolution, `casestudy/README.md`; re-measured in this session
+# and reproduced to the printed digit); the **default's figures are this
+# notebook's own** (sections 2–5).  A third column, measured likewise and quoted:
+# the default normals and detection with `min_share = 0`.  The same-density rows
+# are the sensitivity variants of section 5.  Leak diagnostics, in the final
+# state: the nearest sand point to any clay point (the lattice spacing is
+# 0.83 m), the lowest point of the cut-off body (loose sand), the largest det F.
+
+# %%
+OLD = {  # normals="hierarchy", detect="velocity", min_share=0 (full resolution, measured)
+    "trigger density [kg/m³]": 2615.0, "runout density [kg/m³]": 4466.0,
+    "clay front at 2.9 / 5.8 s [m]": (98.8, 89.9), "clay front passes the toe [s]": 5.80,
+    "stop [s]": 9.80, "clay front at rest, 1st percentile [m]": 77.9,
+    "seaward-most clay point [m]": 73.8, "runout of the toe [m]": 27.8,
+    "crest retreat [m]": 21.2, "RMS misfit [m]": 2.34, "RMS, settlement removed [m]": 2.11,
+    "area below the surface [%]": 2.04, "particle area Σ V0 det F [%]": 1.42,
+    "points past the cut-off": 321, "largest void ratio": 3.26,
+    "nearest sand to a clay point [m]": 0.23, "lowest cut-off point z [m]": -1.3,
+    "largest det F": 2.8}
+NOMIN = {"trigger density [kg/m³]": 2615.0, "runout density [kg/m³]": 4382.0}  # colour, domains, min_share 0
+
+
+def leak(r):
+    """Nearest sand point to a clay point, lowest cut-off point, largest det F (final state)."""
+    fs = L.final_state(r)
+    pos, mat = fs["pos"], fs["material"]
+    cl, sa = pos[mat == geo.CLAY], pos[mat != geo.CLAY]
+    dmin = min(float(np.sqrt(((sa - x) ** 2).sum(1)).min()) for x in cl)
+    cut = fs["snap"]["body"] >= 2
+    zcut = float(pos[cut, 1].min()) if cut.any() else float("nan")
+    return dmin, zcut, float(np.max(fs["vol"] / fs["vol0"]))
+
+
+hd = res.history
+sand = b0.material == geo.SAND
+sfin = res.snaps[max(res.snaps)]
+fr = [float(hd["clay_front"][int(np.argmin(abs(hd["t"] - tt)))]) for tt in (2.9, 5.8)]
+dmin, zcut, jmax = leak(res)
+NEW = {"trigger density [kg/m³]": (f"<= {RHO:.0f} (slides)" if trig["met_at_low_end"] else RHO),
+       "runout density [kg/m³]": RHO_RUN, "clay front at 2.9 / 5.8 s [m]": tuple(fr),
+       "clay front passes the toe [s]": tb, "stop [s]": float(hd["t"][-1]),
+       "clay front at rest, 1st percentile [m]": M["clay_front_p1"],
+       "seaward-most clay point [m]": M["clay_front_min"], "runout of the toe [m]": M["runout"],
+       "crest retreat [m]": M["crest_retreat"], "RMS misfit [m]": M["rms_run_vs_survey"],
+       "RMS, settlement removed [m]": M["rms_corr_vs_survey"],
+       "area below the surface [%]": 100 * M["area_change"],
+       "particle area Σ V0 det F [%]": 100 * M["particle_area_change"],
+       "points past the cut-off": int((sfin["cut"] > 0).sum()),
+       "largest void ratio": float(np.nanmax(sfin["e"][sand])),
+       "nearest sand to a clay point [m]": dmin, "lowest cut-off point z [m]": zcut,
+       "largest det F": jmax}
+print(("QUICK MODE: the default column is the coarse grid, the others full resolution\n"
+       if QUICK else ""))
+print(f"{'quantity':42s} {'earlier contact':>16s} {'default contact':>16s} {'min_share 0':>12s}")
+def nd(k):
+    return (0 if "kg/m³" in k or "points" in k else 2 if ("RMS" in k or "%" in k or "[s]" in k or "void" in k
+                                                         or "nearest" in k) else 1)
+
+
+for k in OLD:
+    print(f"{k:42s} {fmt(OLD[k], nd(k)):>16s} {fmt(NEW[k], nd(k)):>16s} "
+          f"{fmt(NOMIN.get(k, '—'), nd(k)):>12s}")
+
+# %% [markdown]
+# The same density with the three contact settings (section 5's variants): what the
+# contact alone does at the default's slide-run density.
+
+# %%
+print(f"at {RHO_RUN:.0f} kg/m³:")
+print(f"{'contact':22s} {'stop':>6s} {'ended':>8s} {'clay x1%':>8s} {'runout':>7s} {'RMS':>6s} {'cut':>5s} "
+      f"{'nearest':>8s} {'z cut':>6s} {'max J':>7s}")
+for label, q, r, e in SENS:
+    if label in ("default", "old contact", "min_share = 0"):
+        m = e["metrics"]
+        dm, zc, jm = leak(r)
+        name = {"default": "default", "old contact": "earlier contact"}.get(label, label)
+        print(f"{name:22s} {r.history['t'][-1]:6.2f} {r.stopped:>8s} {m['clay_front_p1']:8.1f} "
+              f"{m['runout']:7.1f} {m['rms_run_vs_survey']:6.2f} {r.history['n_cut'][-1]:5d} "
+              f"{dm:8.2f} {zc:6.1f} {jm:7.1f}")
+
+# %% [markdown]
+# Reading (full resolution; `casestudy/README.md` has the measurements behind it):
+# the densities come down with the default contact, but not because of the
+# grid-independent normals: with `min_share = 0` the colour normals and the domain
+# detection give the earlier trigger (2 615 kg/m³) and nearly the earlier runout
+# density (4 382 against 4 466, one bisection step).  `min_share = 0.2` does it: a
+# body with less than a fifth of a node's mass is not corrected there, and with
+# 2.5 m cells and a clay body a few cells thick that is most of the interface
+# (164 → 60 contact nodes at 1900 kg/m³).  The clay then moves into the sand
+# (nearest clay–sand points 0.02 m apart at the end, against 0.23 m with the
+# earlier contact), the natural density starts the slide (3.27 m in 3 s; at rest
+# after 8.40 s with its front at 90.9 m, just short of the toe), and isolated
+# cut-off sand points, never 20 % of a node's mass inside the dense sand, get no
+# contact at all: they fall through it (one from z = 0.2 m to −16 m in about
+# 1.8 s, ½ g t²) and inflate (det F up to 260), which is the +12.5 % particle area.
+# The slide-run density 2 567 kg/m³ is still above a saturated clay (≈ 2 300).
+# The runout criterion is also ill-conditioned now: the front at 5.8 s lies between
+# 89.4 and 92.7 m for every density from 1900 to 2 663 kg/m³, not monotonically.
 
 # %% [markdown]
 # ## Run time

@@ -35,12 +35,25 @@ slide (criterion below); :func:`find_runout` the smallest at which the
 clay reaches the beach by the paper's 5.8 s.  The slide run uses the
 latter (``Params.clay_density``; the report sets it from the bisection).
 
-Contact hierarchy.  The core's "hierarchy" normals take the master body's
-own mass-gradient normal at a shared node and give the slave its negative
-(the paper's n2 = -n1).  **Sand is the master** (``order=(1, 0)``): the
-sand body is large and continuous across the whole interface, so its mass
+Contact normals and hierarchy.  Every normal mode of the core but
+"independent" follows the master-slave hierarchy: the master body takes the
+outward normal of its own density gradient at a shared node and the slave
+its negative (the paper's n2 = -n1).  The default (``Params.normals =
+"colour"``, pympm's default) takes that gradient from the particle
+positions smoothed by a radial kernel of 2.5 h (colour-function normals),
+which does not see the grid orientation; the earlier setting, "hierarchy",
+took the York et al. nodal mass gradient, exact on a grid-aligned face but
+several degrees off on a tilted one (the interface here dips 8, 24 and 60
+degrees).  Contact is detected where the bodies' particle domains touch
+along the normal (``detect="domains"``; the earlier "velocity": wherever
+both have mass at a node and approach), and a body with less than
+``min_share`` (20 %) of a node's mass takes no part in contact there (the
+earlier setting: 0).  ``Params(normals="hierarchy", detect="velocity",
+min_share=0.0)`` runs the earlier contact (README: old and new compared).
+**Sand is the master** (``order=(1, 0)``): the
+sand body is large and continuous across the whole interface, so its density
 gradient is a well-resolved normal of the interface; the clay is a lens
-that thins to a cell or two towards its upper end, where its own mass
+that thins to a cell or two towards its upper end, where its own density
 gradient points through the lens rather than along the interface normal.
 The cut-off bodies rank after both.  The other choice (clay master) is run
 as a sensitivity in the report.
@@ -91,7 +104,12 @@ class Params:
     clay_density: float = 4500.0    # density of the slide run [kg/m^3] (the report sets it from find_runout)
     mu: float = 0.6                 # clay-sand friction (paper, 3.2)
     order: tuple = (geo.SAND, geo.CLAY)   # contact hierarchy, master first (see module doc)
-    normals: str = "hierarchy"
+    # contact normals, detection and mass-share threshold (pympm.Contact; the pympm defaults).
+    # The old setting, with which the earlier figures were measured (README):
+    # normals="hierarchy", detect="velocity", min_share=0.0
+    normals: str = "colour"         # radial-kernel colour-gradient normals from the particle positions
+    detect: str = "domains"         # contact only where the bodies' particle domains touch
+    min_share: float = 0.2          # a body with < 20 % of a node's mass takes no part in contact there
     t_end: float = 12.0             # [s] limit (paper, 3.3: the slide lasts about 9 s); the stop criterion ends it
     sample_every: int = 25          # history and stop-test interval [steps] (0.05 s; the callback costs ~4 %, at 10 steps ~10 %)
     snap_every: float = 0.5         # regular HDF5 snapshots [s], plus PAPER_TIMES
@@ -159,8 +177,10 @@ def settle(p=None):
 
 
 def contact(p):
+    """The clay-sand ``pympm.Contact`` of the slide: friction ``p.mu``,
+    hierarchy ``p.order``, and ``p.normals``, ``p.detect``, ``p.min_share``."""
     return pympm.Contact(pairs={(geo.CLAY, geo.SAND): p.mu}, order=list(p.order),
-                         normals=p.normals)
+                         normals=p.normals, detect=p.detect, min_share=p.min_share)
 
 
 def build(settled, p=None, clay_density=None):
@@ -298,7 +318,8 @@ def run(settled, p=None, clay_density=None, t_end=None, output=None, keep=None, 
             g.attrs["clay_density"] = b.params.clay_density
             g.attrs["stopped"] = why[0]
             g.attrs["params"] = json.dumps({"mu": p.mu, "order": list(p.order),
-                                            "normals": p.normals, "t_end": t_end,
+                                            "normals": p.normals, "detect": p.detect,
+                                            "min_share": p.min_share, "t_end": t_end,
                                             "stop_ratio": p.stop_ratio,
                                             "stop_window": p.stop_window}, sort_keys=True)
     return Result(p, b.params.clay_density, b, pos0, hist, snaps, str(output or ""),
@@ -316,19 +337,24 @@ def slid(r, p):
     return bool(r.history["disp_clay"].max() > threshold(p))
 
 
-def find_trigger(settled, p=None, log=None):
+def find_trigger(settled, p=None, log=None, allow_low=False):
     """Smallest clay density that starts the slide, by bisection.
 
     Each trial is a run of ``p.T_short`` seconds from the settled state at
     the trial density; criterion :func:`slid`.  The bracket ``p.bracket``
-    is checked first (the low end must stand, the high end slide).
+    is checked first (the low end must stand, the high end slide).  If the
+    low end already slides, this raises, or with ``allow_low`` returns that
+    end as the density with ``met_at_low_end`` True (the trigger is then at
+    or below it; with the new contact defaults the natural 1900 kg/m^3
+    slides, README).
 
     Returns
     -------
     dict
         ``density`` (the upper end of the final bracket: the smallest
         density tested that slides), ``bracket`` (final), ``trials`` list of
-        (density, largest clay displacement [m], slid, seconds), ``wall``.
+        (density, largest clay displacement [m], slid, seconds), ``wall``,
+        ``met_at_low_end``.
     """
     p = p or Params()
 
@@ -341,13 +367,16 @@ def find_trigger(settled, p=None, log=None):
         return ok, d, r, msg
 
     return _search(trial, *map(float, p.bracket), p.tol, "find_trigger", "slides",
-                   f"largest clay displacement > {threshold(p):g} m within {p.T_short:g} s", log)
+                   f"largest clay displacement > {threshold(p):g} m within {p.T_short:g} s", log,
+                   allow_low)
 
 
-def _search(trial, lo, hi, tol, name, what, criterion, log=None):
+def _search(trial, lo, hi, tol, name, what, criterion, log=None, allow_low=False):
     """Bisect the density bracket [lo, hi] until hi - lo <= tol, both ends
     checked first.  trial(rho) -> (passes, measured value, run, log text),
-    True above the threshold.  Returns the dict of find_trigger."""
+    True above the threshold.  Returns the dict of find_trigger.  If the
+    low end already passes: raise, or with ``allow_low`` return it as the
+    density (``met_at_low_end`` True, ``bracket`` (nan, lo))."""
     w0 = _time.perf_counter()
     trials = []
 
@@ -359,6 +388,10 @@ def _search(trial, lo, hi, tol, name, what, criterion, log=None):
         return ok
 
     if test(lo):
+        if allow_low:
+            return {"density": lo, "bracket": (float("nan"), lo), "trials": trials,
+                    "wall": _time.perf_counter() - w0, "criterion": criterion, "tol": tol,
+                    "met_at_low_end": True}
         raise RuntimeError(f"{name}: at the low end {lo} of the bracket the criterion "
                            f"is already met ({what})")
     if not test(hi):
@@ -368,7 +401,8 @@ def _search(trial, lo, hi, tol, name, what, criterion, log=None):
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if test(mid) else (mid, hi)
     return {"density": hi, "bracket": (lo, hi), "trials": trials,
-            "wall": _time.perf_counter() - w0, "criterion": criterion, "tol": tol}
+            "wall": _time.perf_counter() - w0, "criterion": criterion, "tol": tol,
+            "met_at_low_end": False}
 
 
 def reached_beach(r, p):

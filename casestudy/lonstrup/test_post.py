@@ -1,5 +1,6 @@
 """Lønstrup post-processing on synthetic inputs with known answers (fast),
 the slide module on the coarse grid, and the report notebook in quick mode."""
+import json
 import os
 import pathlib
 
@@ -117,27 +118,48 @@ def test_metrics_on_the_shipped_profiles():
 
 
 # ---------------------------------------------------------------- the slide (coarse)
-def test_slide_quick_runs_and_writes(tmp_path):
-    """Coarse grid: the natural density does not meet the quick trigger
-    criterion, a heavy clay slides along the interface, the HDF5 file holds
-    the paper's snapshot times reached and the history, and the evaluation
-    returns finite metrics.
+def test_contact_params():
+    """slide.Params carries the whole contact choice: pympm's defaults by
+    default, the earlier setting (the README's "earlier contact") on request."""
+    import pympm
+    from casestudy.lonstrup import slide as L
+    c, d = L.contact(L.Params()), pympm.Contact()
+    assert (c.normals, c.detect, c.min_share) == (d.normals, d.detect, d.min_share)
+    assert (c.normals, c.detect, c.min_share) == ("colour", "domains", 0.2)
+    o = L.contact(L.Params(normals="hierarchy", detect="velocity", min_share=0.0))
+    assert (o.normals, o.detect, o.min_share) == ("hierarchy", "velocity", 0.0)
+    assert o.order == [geo.SAND, geo.CLAY] and o.mu(geo.CLAY, geo.SAND) == 0.6
 
-    The revised (marginal) geometry is not rigid at 1900 kg/m^3: on this
-    coarse grid the clay moves 0.5 m in 1 s and 0.8 m in 1.5 s and keeps
-    creeping (2.2 m at 4 s; on the full grid it stops at 1.9 m, README), so
-    "stands" is tested as the bisection's own criterion over its own
+
+def test_slide_quick_runs_and_writes(tmp_path):
+    """Coarse grid: with the earlier contact (normals="hierarchy",
+    detect="velocity", min_share=0) the natural density does not meet the
+    quick trigger criterion and the stop criterion ends the run with the
+    clay where it was; with pympm's default contact the natural density
+    slides; a heavy clay slides along the interface and reaches the beach,
+    the HDF5 file holds the paper's snapshot times reached and the history,
+    and the evaluation returns finite metrics.
+
+    "Stands" is tested as the bisection's own criterion over its own
     duration (threshold 1 m in T_short = 1.5 s in quick mode)."""
+    from dataclasses import replace
     from casestudy.lonstrup import slide as L
     import h5py
     p = L.QUICK()
     st = L.settle(p)
-    r0 = L.run(st, p, 1900.0, t_end=p.T_short, stop=False)
-    assert not r0.failure and not L.slid(r0, p), r0.history["disp_clay"].max()
+    # the default contact (min_share 0.2) lets the clay slide at the natural
+    # density (measured on this grid: 1.48 m in 1.5 s, 7.6 m by 6 s; on the
+    # full grid 3.27 m in 3 s, README "Earlier and default contact")
+    rd = L.run(st, p, 1900.0, t_end=p.T_short, stop=False, keep=())
+    assert not rd.failure and L.slid(rd, p), rd.history["disp_clay"].max()
+    po = replace(p, normals="hierarchy", detect="velocity", min_share=0.0)   # the earlier contact
+    r0 = L.run(st, po, 1900.0, t_end=p.T_short, stop=False)
+    assert not r0.failure and not L.slid(r0, po), r0.history["disp_clay"].max()
     # at the natural density the stop criterion (the clay's windowed sliding
     # kinetic energy below 1 % of its peak) ends the run well before t_end,
-    # with the clay front where it started (measured: 4.15 s, 0.23 m)
-    rs = L.run(st, p, 1900.0, keep=())
+    # with the clay front where it started (measured, earlier contact:
+    # 4.15 s, 0.23 m)
+    rs = L.run(st, po, 1900.0, keep=())
     h = rs.history
     assert rs.stopped == "kinetic" and h["t"][-1] < p.t_end - 1.0, (rs.stopped, h["t"][-1])
     assert abs(h["clay_front"][-1] - h["clay_front"][0]) < 1.0 and not L.reached_beach(rs, p)
@@ -153,6 +175,8 @@ def test_slide_quick_runs_and_writes(tmp_path):
     with h5py.File(out, "r") as f:
         times = sorted(float(f["step"][s].attrs["time"]) for s in f["step"])
         assert "history" in f and len(f["history/t"]) == len(r.history["t"])
+        rec = json.loads(f["history"].attrs["params"])
+    assert (rec["normals"], rec["detect"], rec["min_share"]) == (p.normals, p.detect, p.min_share)
     for t in (0.0, 2.9, 3.0):
         assert any(abs(t - x) < 1e-9 for x in times), times
     assert (tmp_path / "slide.xdmf").exists()

@@ -21,6 +21,7 @@ CASES = [
     "footing",       # undrained strip footing against Prandtl's (2 + pi) c
     "slope",         # drained sand slope: stable below phi, fails above
     "incline",       # frictional contact: blocks on an incline, master-slave normals, a stack
+    "tilted",        # the incline built at an angle to the grid: normals, detection, friction
     "disks",         # elastic disk collision: one field vs multi-body contact
     "cutoff",        # dilation cut-off: loosened sand stops dilating, becomes a new body
 ]

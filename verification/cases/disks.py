@@ -75,6 +75,7 @@ class Params:
     friction: float = 0.0           # Coulomb coefficient between the disks [-]
     normals: str = "colour"         # contact normals (pympm.Contact)
     min_share: float = 0.2          # contact among bodies with this share of a node's mass [-]
+    detect: str = "domains"         # contact detection (pympm.Contact)
     gap: float = 0.0                # contact displacement test [cells], 0 = velocity test only
     mass_tol: float = 0.0           # light-node guard [-]; 0 for exact momentum
     every: int = 10                 # history sampling [steps]
@@ -91,16 +92,27 @@ QUICK = {}
 TOL = 1e-12
 
 # Contact, FLIP, uGIMP, default parameters (the measured values in brackets):
-# * the first corrected node appears in the first sample at or after the
-#   overlap time (1.010 s; overlap 1.001 s); OVERLAP_SLACK is one sample;
-# * the kinetic energy first falls by 0.1 % between the overlap time and t_c
-#   (1.130 s);
-# * rebound ratio (0.848) within REBOUND;
-# * |1 - E_end / E_0| (0.0062) below ENERGY_TOL.  This figure depends on dt:
-#   -0.041 at dt = 2 ms, +0.031 at 0.5 ms, -0.097 at 0.25 ms (energy gained),
-#   so the bound states what the default run does, not a converged value.
-REBOUND = (0.82, 0.88)
-ENERGY_TOL = 0.015
+# * contact is detected from the particle domains: the first correction
+#   comes within touch_window() of the rigid touch t_c (1.50 s);
+# * rebound ratio (0.831) within REBOUND;
+# * 1 - E_end / E_0 (0.045) below ENERGY_TOL.  With the stencil-overlap
+#   detection of the seed (detect="velocity", min_share=0) the default run
+#   lost only 0.6 % but contact began at 1.01 s, 2.3 cells before the
+#   touch, and on 40 x 40 cells the disks gained energy from step ~2000 and
+#   blew up (JacobianError) for every interpolation; the domain detection
+#   completes on every grid (GRID_LOSS) at the price of the loss below,
+#   which falls with h.
+REBOUND = (0.80, 0.88)
+ENERGY_TOL = 0.05
+# 1 - E_end / E_0 on 20, 40 and 80 cells a side, largest of MPM, uGIMP and
+# gauss2 (measured: 0.108 / 0.045 / 0.046 at h = 0.05; 0.065 / 0.052 /
+# 0.059 at 0.025; - / 0.0125 / - at 0.0125): the bound each grid meets.
+GRID_LOSS = {0.05: 0.12, 0.025: 0.08, 0.0125: 0.02}
+# Runs that do not complete (measured; the tests mark them xfail):
+GRID_FAILS = {(0.0125, "mpm"): "80 x 80 cells: det F <= 0 at step 2857 (t = 2.86 s, after "
+                               "the rebound), not understood yet",
+              (0.0125, "gauss2"): "80 x 80 cells: det F <= 0 at step 2887 (t = 2.89 s, after "
+                                  "the rebound), not understood yet"}
 KE_DROP = 1e-3                      # relative kinetic-energy drop that marks contact [-]
 # A PIC blend that engages contact correctly (see pic_sweep): pic = 0.01
 # loses 0.417 of the energy (FLIP 0.006); the test asserts > PIC_LOSS.
@@ -149,7 +161,7 @@ def setup(p):
     n = int(round(1.0 / p.h))
     grid = pympm.Grid(h=p.h, nx=n, ny=n)
     contact = (pympm.Contact(friction=p.friction, normals=p.normals, gap=p.gap,
-                             min_share=p.min_share) if p.contact else None)
+                             min_share=p.min_share, detect=p.detect) if p.contact else None)
     sc = pympm.Scene(grid, interp=p.interp, scheme=p.scheme, dt=p.dt, pic=p.pic,
                      mass_tol=p.mass_tol, threads=p.threads, contact=contact)
     mat = material(p)
@@ -207,6 +219,12 @@ def exact(t, p):
     t = np.asarray(t, float)
     return {"distance": math.dist(p.c1, p.c2) - relative_speed(p) * t,
             "momentum": np.zeros(t.shape + (2,))}
+
+
+def touch_window(p):
+    """How far the first correction may lie from the rigid touch [s]: one
+    cell of approach at the relative speed, plus one history sample."""
+    return p.h / relative_speed(p) + (p.every + 1) * p.dt
 
 
 def overlap_time(p):
