@@ -119,7 +119,11 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
  * domains within R of the node that the line crosses: lo = min (x_p -
  * x_i).n - e_p and hi = max (x_p - x_i).n + e_p, with e_p = l_x |(F^T n)_x| +
  * l_y |(F^T n)_y| the half-width along n of the domain F [-l_x, l_x] x [-l_y,
- * l_y] (and the same along the tangent for the crossing test).
+ * l_y] (and the same along the tangent for the crossing test).  A body
+ * none of whose domains the line crosses (a small body beside it) is
+ * measured by all its domains within R instead, so that it cannot pass
+ * unseen.  (The second half of lo, hi holds the all-domain
+ * extents.)
  * Written into cs[5], cs[6] (the centroid slots, unused then); the gap
  * between two bodies at the node is the lower body's hi against the upper
  * one's lo (mpm_contact_correct).
@@ -137,19 +141,24 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
 #define MPM_TOUCH_TOL 0.05
 typedef struct {
     double g[MPM_MAX_BODIES][MPM_TILE * MPM_TILE][2];
-    double lo[MPM_MAX_BODIES][MPM_TILE * MPM_TILE], hi[MPM_MAX_BODIES][MPM_TILE * MPM_TILE];
+    double lo[2 * MPM_MAX_BODIES][MPM_TILE * MPM_TILE], hi[2 * MPM_MAX_BODIES][MPM_TILE * MPM_TILE];
     double n[MPM_TILE * MPM_TILE][2];
 } tile_geometry;
 
-/* Visit the particles of the bodies in slot[] near tile t and the nodes of
- * t within R of each: body slot sl, padded node (i, j), offsets dx, dy [m]
+/* Visit the particles of the bodies in slot[] near the contact nodes of
+ * tile t (box[] = i0, i1, j0, j1: the padded node range that holds them,
+ * on[]: which nodes of the tile are contact nodes) and the contact nodes
+ * within R of each: body slot sl, padded node (i, j), offsets dx, dy [m]
  * from the particle to the node, q2 = r^2 / R^2. */
-#define MPM_FOR_NEAR_NODES(s, t, slot, ...)                                                      \
+#define MPM_FOR_NEAR_NODES(s, t, slot, box, on, ...)                                             \
     do {                                                                                         \
         const mpm_grid *g_ = &(s)->g;                                                            \
         const mpm_particles *P_ = &(s)->p;                                                       \
-        int64_t i0_, i1_, j0_, j1_;                                                              \
-        mpm_tile_range(g_, t, &i0_, &i1_, &j0_, &j1_);                                           \
+        const int64_t i0_ = (box)[0], i1_ = (box)[1], j0_ = (box)[2], j1_ = (box)[3];           \
+        int64_t ti0_, ti1_, tj0_, tj1_;                                                          \
+        mpm_tile_range(g_, t, &ti0_, &ti1_, &tj0_, &tj1_);                                       \
+        const double xlo_ = (double)i0_ - MPM_COLOUR_R, xhi_ = (double)(i1_ - 1) + MPM_COLOUR_R; \
+        const double ylo_ = (double)j0_ - MPM_COLOUR_R, yhi_ = (double)(j1_ - 1) + MPM_COLOUR_R; \
         const int64_t tx_ = (t) % g_->ntx, ty_ = (t) / g_->ntx;                                  \
         const double inv_R2_ = 1.0 / (MPM_COLOUR_R * MPM_COLOUR_R);                              \
         for (int64_t uy_ = ty_ - 1; uy_ <= ty_ + 1; uy_++) {                                      \
@@ -163,6 +172,7 @@ typedef struct {
                     if (sl < 0) continue;                                                        \
                     const double xp_ = (P_->pos[p] - g_->ox) * g_->inv_h + MPM_PAD;              \
                     const double yp_ = (P_->pos[P_->n + p] - g_->oy) * g_->inv_h + MPM_PAD;      \
+                    if (xp_ <= xlo_ || xp_ >= xhi_ || yp_ <= ylo_ || yp_ >= yhi_) continue;      \
                     int64_t a0_ = (int64_t)ceil(xp_ - MPM_COLOUR_R);                             \
                     int64_t a1_ = (int64_t)floor(xp_ + MPM_COLOUR_R);                            \
                     int64_t b0_ = (int64_t)ceil(yp_ - MPM_COLOUR_R);                             \
@@ -173,10 +183,11 @@ typedef struct {
                     if (b1_ > j1_ - 1) b1_ = j1_ - 1;                                            \
                     for (int64_t j = b0_; j <= b1_; j++)                                         \
                         for (int64_t i = a0_; i <= a1_; i++) {                                   \
+                            const int node = (int)((j - tj0_) * MPM_TILE + (i - ti0_));          \
+                            if (!(on)[node]) continue;                                           \
                             const double ux = (double)i - xp_, uy = (double)j - yp_;             \
                             const double q2 = (ux * ux + uy * uy) * inv_R2_;                     \
                             if (q2 >= 1.0) continue;                                             \
-                            const int node = (int)((j - j0_) * MPM_TILE + (i - i0_));            \
                             const double dx = ux * g_->h, dy = uy * g_->h;                       \
                             __VA_ARGS__                                                          \
                         }                                                                        \
@@ -207,8 +218,26 @@ static void contact_geometry(mpm_sim *s, int normals, int domains)
             }
         int64_t i0, i1, j0, j1;
         mpm_tile_range(g, t, &i0, &i1, &j0, &j1);
+        /* the contact nodes: two or more bodies with mass (only those are
+         * corrected), and the node range that holds them */
+        unsigned char on[MPM_TILE * MPM_TILE];
+        int64_t box[4] = {i1, i0, j1, j0};
+        for (int64_t j = j0; j < j1; j++)
+            for (int64_t i = i0; i < i1; i++) {
+                const int64_t nd = j * g->nxn + i;
+                int k2 = 0;
+                for (int q = 0; q < nb && k2 < 2; q++) k2 += ct->field[ids[q]]->mp[4 * nd] > 0.0;
+                const int node = (int)((j - j0) * MPM_TILE + (i - i0));
+                on[node] = k2 >= 2;
+                if (!on[node]) continue;
+                if (i < box[0]) box[0] = i;
+                if (i + 1 > box[1]) box[1] = i + 1;
+                if (j < box[2]) box[2] = j;
+                if (j + 1 > box[3]) box[3] = j + 1;
+            }
+        if (box[0] >= box[1]) continue; /* no contact node in this tile */
         memset(tg->g, 0, (size_t)nb * sizeof tg->g[0]);
-        MPM_FOR_NEAR_NODES(s, t, slot, {
+        MPM_FOR_NEAR_NODES(s, t, slot, box, on, {
             const double w = P->mass[p] * c6 * (1.0 - q2) * (1.0 - q2);
             tg->g[sl][node][0] += w * dx;
             tg->g[sl][node][1] += w * dy;
@@ -236,12 +265,12 @@ static void contact_geometry(mpm_sim *s, int normals, int domains)
                 }
             }
         if (!domains) continue;
-        for (int q = 0; q < nb; q++)
+        for (int q = 0; q < 2 * MPM_MAX_BODIES; q++)
             for (int e = 0; e < MPM_TILE * MPM_TILE; e++) {
                 tg->lo[q][e] = INFINITY;
                 tg->hi[q][e] = -INFINITY;
             }
-        MPM_FOR_NEAR_NODES(s, t, slot, {
+        MPM_FOR_NEAR_NODES(s, t, slot, box, on, {
             const double nx = tg->n[node][0], ny = tg->n[node][1];
             const double *F = P->F;
             const double ex = F[p] * nx + F[2 * np + p] * ny;
@@ -251,10 +280,12 @@ static void contact_geometry(mpm_sim *s, int normals, int domains)
             const double tx = F[p] * -ny + F[2 * np + p] * nx;
             const double ty = F[np + p] * -ny + F[3 * np + p] * nx;
             const double et = P->half0[p] * fabs(tx) + P->half0[np + p] * fabs(ty);
-            if (fabs(dx * ny - dy * nx) > et) continue;
             const double c = -(dx * nx + dy * ny); /* (x_p - x_i).n */
-            if (c - e < tg->lo[sl][node]) tg->lo[sl][node] = c - e;
-            if (c + e > tg->hi[sl][node]) tg->hi[sl][node] = c + e;
+            const int w = fabs(dx * ny - dy * nx) > et; /* 1: the line misses the domain */
+            if (c - e < tg->lo[sl + w * MPM_MAX_BODIES][node])
+                tg->lo[sl + w * MPM_MAX_BODIES][node] = c - e;
+            if (c + e > tg->hi[sl + w * MPM_MAX_BODIES][node])
+                tg->hi[sl + w * MPM_MAX_BODIES][node] = c + e;
         });
         for (int q = 0; q < nb; q++) {
             double *cs = ct->field[ids[q]]->cs;
@@ -262,8 +293,12 @@ static void contact_geometry(mpm_sim *s, int normals, int domains)
                 for (int64_t i = i0; i < i1; i++) {
                     const int node = (int)((j - j0) * MPM_TILE + (i - i0));
                     double *c = cs + MPM_NCS * (j * g->nxn + i);
-                    c[5] = tg->lo[q][node];
-                    c[6] = tg->hi[q][node];
+                    /* the domains the line crosses; if it crosses none of
+                     * this body's (a small body beside the line), all of its
+                     * domains within R, so that no body goes unseen */
+                    const int w = tg->lo[q][node] == INFINITY ? MPM_MAX_BODIES : 0;
+                    c[5] = tg->lo[q + w][node];
+                    c[6] = tg->hi[q + w][node];
                 }
         }
     }

@@ -60,23 +60,19 @@ class Contact:
         ``{body: (nx, ny)}``: prescribed outward normals for bodies whose
         interface direction is known (a flat slope); they replace the
         computed direction wherever that body takes part in contact.
-    min_share : float, default 0.2
+    min_share : float, default 0.03
         A body with less than this share of a node's mass takes no part in
-        contact at that node (0: every body with mass there).  Its velocity
-        at such a node is the extrapolation of a few points at the edge of
-        their stencils, and without the threshold those nodes absorb normal
-        impulse without friction: a block on a tilted interface slid
-        2-3 % too far at mu = 0.2.
-    gap : float, default 0
-        With ``detect="velocity"`` only: displacement test in cells; a body is corrected at a node only where
-        the other bodies' mass centroid there lies within ``gap`` cells of its
-        own along the normal (touching bodies: 2/3 to 1 cell).  0: the
-        velocity test alone, which engages as soon as the bodies' stencils
-        overlap (for uGIMP up to about 3 cells before the surfaces touch).
+        contact at that node.  At such fringe nodes its velocity is the
+        force over a tiny mass (shares of 1e-4..1e-8 reached 2-300 m/s),
+        which is where the elastic disks blew up: with 0 they fail on 80
+        cells a side, with 0.03 they complete.  Larger values help friction
+        on a tilted interface (0.2: within 0.4 % at mu = 0.2) but let a small
+        or thin body, which never holds that share, pass through the other
+        (Lonstrup: cut-off sand points fell through the dense sand).
     """
 
     def __init__(self, friction=0.0, pairs=None, order=None, normals="colour", gap=0.0,
-                 body_normals=None, min_share=0.2, detect="domains"):
+                 body_normals=None, min_share=0.03, detect="domains"):
         if detect not in DETECT:
             raise InvalidInputError(f"detect: unknown mode {detect!r} (known: {', '.join(DETECT)})")
         self.detect = detect

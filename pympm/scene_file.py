@@ -99,7 +99,7 @@ def scene_from_dict(data):
             pairs[(a, b)] = mu
         contact = Contact(friction=c.get("friction", 0.0), pairs=pairs, order=c.get("order"),
                           normals=c.get("normals", "colour"), gap=c.get("gap", 0.0),
-                          min_share=c.get("min_share", 0.2),
+                          min_share=c.get("min_share", 0.03),
                           body_normals=c.get("body_normals"),
                           detect=c.get("detect", "velocity" if c.get("gap") else "domains"))
     scene = Scene(grid, dt=dt, contact=contact, **s)

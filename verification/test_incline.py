@@ -63,7 +63,6 @@ def test_sliding_acceleration_converges_with_h():
     assert max(e) < 0.01, e
 
 
-
 def test_stiffness_contrast_is_stable():
     """A soft block (E = 10 kPa) resting on a stiff slab (E = 100 MPa), a
     stiffness contrast of 1e4, uGIMP at a Courant number of 0.3 on the stiff

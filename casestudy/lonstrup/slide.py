@@ -109,7 +109,7 @@ class Params:
     # normals="hierarchy", detect="velocity", min_share=0.0
     normals: str = "colour"         # radial-kernel colour-gradient normals from the particle positions
     detect: str = "domains"         # contact only where the bodies' particle domains touch
-    min_share: float = 0.2          # a body with < 20 % of a node's mass takes no part in contact there
+    min_share: float = 0.03          # a body with < 20 % of a node's mass takes no part in contact there
     t_end: float = 12.0             # [s] limit (paper, 3.3: the slide lasts about 9 s); the stop criterion ends it
     sample_every: int = 25          # history and stop-test interval [steps] (0.05 s; the callback costs ~4 %, at 10 steps ~10 %)
     snap_every: float = 0.5         # regular HDF5 snapshots [s], plus PAPER_TIMES

@@ -74,7 +74,7 @@ class Params:
     contact: bool = True            # multi-body contact (False: one shared field)
     friction: float = 0.0           # Coulomb coefficient between the disks [-]
     normals: str = "colour"         # contact normals (pympm.Contact)
-    min_share: float = 0.2          # contact among bodies with this share of a node's mass [-]
+    min_share: float = 0.03          # contact among bodies with this share of a node's mass [-]
     detect: str = "domains"         # contact detection (pympm.Contact)
     gap: float = 0.0                # contact displacement test [cells], 0 = velocity test only
     mass_tol: float = 0.0           # light-node guard [-]; 0 for exact momentum

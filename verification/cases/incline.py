@@ -84,7 +84,7 @@ class Params:
     scheme: str = "usf"
     normals: str = "colour"       # contact normals, detection, min_share (pympm.Contact)
     detect: str = "domains"
-    min_share: float = 0.2
+    min_share: float = 0.03
     gap: float = 0.0              # contact displacement test [cells]
     E: float = 1e7                # Young's modulus of both bodies [Pa] (see the module text)
     nu: float = 0.3

@@ -64,7 +64,7 @@ class Params:
     normals: str = "colour"
     gap: float = 0.0              # contact displacement test [cells]
     prescribe: bool = False       # prescribe the slab's normal (out of the slope)
-    min_share: float = 0.2        # contact min_share (pympm.Contact)
+    min_share: float = 0.03        # contact min_share (pympm.Contact)
     detect: str = "domains"       # contact detection (pympm.Contact)
     E: float = 1e8                # Young's modulus of both bodies [Pa] (see the module text)
     nu: float = 0.3
