@@ -49,7 +49,7 @@ def test_collision_completes_on_every_grid(h, interp):
     contact (the finer grids blew up with the stencil-overlap detection):
     momentum to round-off, the first correction within one cell of the
     touch, energy lost and never gained; see GRID_LOSS in the case for the
-    measured losses (the 2 % of issue 12 is met on the finest grid only)."""
+    measured losses (2.8-9.1 %: the 2 % of issue 12 is not met)."""
     r = case.run(replace(case.Params(), h=h, interp=interp))
     if (h, interp) in case.GRID_FAILS:
         pytest.xfail(case.GRID_FAILS[(h, interp)])

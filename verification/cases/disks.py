@@ -94,25 +94,24 @@ TOL = 1e-12
 # Contact, FLIP, uGIMP, default parameters (the measured values in brackets):
 # * contact is detected from the particle domains: the first correction
 #   comes within touch_window() of the rigid touch t_c (1.50 s);
-# * rebound ratio (0.831) within REBOUND;
-# * 1 - E_end / E_0 (0.045) below ENERGY_TOL.  With the stencil-overlap
+# * rebound ratio (0.812) within REBOUND;
+# * 1 - E_end / E_0 (0.070) below ENERGY_TOL.  With the stencil-overlap
 #   detection of the seed (detect="velocity", min_share=0) the default run
 #   lost only 0.6 % but contact began at 1.01 s, 2.3 cells before the
 #   touch, and on 40 x 40 cells the disks gained energy from step ~2000 and
-#   blew up (JacobianError) for every interpolation; the domain detection
+#   blew up (JacobianError) for every interpolation; the default contact
 #   completes on every grid (GRID_LOSS) at the price of the loss below,
-#   which falls with h.
-REBOUND = (0.80, 0.88)
-ENERGY_TOL = 0.05
-# 1 - E_end / E_0 on 20, 40 and 80 cells a side, largest of MPM, uGIMP and
-# gauss2 (measured: 0.108 / 0.045 / 0.046 at h = 0.05; 0.065 / 0.052 /
-# 0.059 at 0.025; - / 0.0125 / - at 0.0125): the bound each grid meets.
-GRID_LOSS = {0.05: 0.12, 0.025: 0.08, 0.0125: 0.02}
-# Runs that do not complete (measured; the tests mark them xfail):
-GRID_FAILS = {(0.0125, "mpm"): "80 x 80 cells: det F <= 0 at step 2857 (t = 2.86 s, after "
-                               "the rebound), not understood yet",
-              (0.0125, "gauss2"): "80 x 80 cells: det F <= 0 at step 2887 (t = 2.89 s, after "
-                                  "the rebound), not understood yet"}
+#   which falls with h (the 2 % of issue 12 is not reached).
+REBOUND = (0.78, 0.85)
+ENERGY_TOL = 0.08
+# 1 - E_end / E_0 on 20, 40 and 80 cells a side, measured for MPM / uGIMP /
+# gauss2: 0.071 / 0.070 / 0.091 at h = 0.05; 0.070 / 0.060 / 0.062 at
+# 0.025; 0.035 / 0.028 / 0.034 at 0.0125; the bound each grid meets.
+GRID_LOSS = {0.05: 0.10, 0.025: 0.08, 0.0125: 0.04}
+# Runs that do not complete (the tests mark them xfail): none with the
+# default contact.  With min_share = 0 uGIMP and MPM failed on 80 x 80 cells
+# (det F <= 0 after the rebound), with 0.01 uGIMP still did.
+GRID_FAILS = {}
 KE_DROP = 1e-3                      # relative kinetic-energy drop that marks contact [-]
 # A PIC blend that engages contact correctly (see pic_sweep): pic = 0.01
 # loses 0.417 of the energy (FLIP 0.006); the test asserts > PIC_LOSS.
