@@ -144,9 +144,10 @@ print(f"error (momentum) = {case.error(ref):.2e}, TOL = {case.TOL:.0e}")
 # %% [markdown]
 # **Reading the table.**
 # * **Contact with FLIP and uGIMP.** The disks rebound and separate. The momentum error
-#   stays at round-off. The energy after separation is about 4.5 % below the initial
-#   2.600 J/m (the seed's velocity detection: 0.6 %, but it blows up on finer grids), and
-#   the rebound ratio is about 0.83: most of the rest stays in the disks as vibration.
+#   stays at round-off. The energy after separation is about 7 % below the initial
+#   2.600 J/m (the seed's velocity detection: 0.6 %, but it blows up on finer grids; the
+#   loss falls to 2.8 % on 80 cells a side), and the rebound ratio is about 0.81: most of
+#   the rest stays in the disks as vibration.
 # * **Detection at the touch.** The first correction comes within one cell of approach
 #   (0.18 s at h = 0.05) of t_c, about 0.5 s after the stencils first share a node; the
 #   seed's velocity detection engaged at the overlap time (last section).
