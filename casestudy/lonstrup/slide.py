@@ -124,6 +124,10 @@ class Params:
     # runout bisection (find_runout): the clay front reaches the beach by T_beach
     T_beach: float = 5.8            # [s] (paper, 3.3 and Fig. 4: clay and sand interact on the beach at 5.8 s)
     runout_tol: float = 100.0       # [kg/m^3]
+    # high end of the runout bracket [kg/m^3]; None: bracket[1].  Not 8000: with the default
+    # contact the 8000 run fails (det F <= 0 in the sand at 2.95 s) and 7000 loses a point off
+    # the grid at 5.5 s, both before the beach; 6000 runs (measured, README)
+    runout_hi: float = 6000.0
 
 
 def QUICK(p=None):
@@ -414,14 +418,15 @@ def reached_beach(r, p):
     return bool(np.nanmin(r.history["clay_front"]) < x_toe)
 
 
-def find_runout(settled, p=None, lo=None, log=None):
+def find_runout(settled, p=None, lo=None, log=None, hi=None):
     """Smallest clay density at which the slide reaches the beach by ``p.T_beach``.
 
     Each trial is a run of ``p.T_beach`` seconds (the paper's 5.8 s, when
     its clay and sand interact on the beach) from the settled state;
     criterion :func:`reached_beach`.  Bracket [``lo`` (default the low end
-    of ``p.bracket``), high end of ``p.bracket``], both ends checked first;
-    bisection to ``p.runout_tol``.
+    of ``p.bracket``), ``hi`` (default ``p.runout_hi``, or if that is None
+    the high end of ``p.bracket``)], both ends checked first; bisection to
+    ``p.runout_tol``.
 
     Returns
     -------
@@ -439,7 +444,9 @@ def find_runout(settled, p=None, lo=None, log=None):
                f"{'on the beach' if ok else 'not on the beach'}")
         return ok, front, r, msg
 
-    return _search(trial, float(p.bracket[0] if lo is None else lo), float(p.bracket[1]),
+    if hi is None:
+        hi = p.bracket[1] if p.runout_hi is None else p.runout_hi
+    return _search(trial, float(p.bracket[0] if lo is None else lo), float(hi),
                    p.runout_tol, "find_runout", "reaches the beach",
                    f"clay front (1st percentile) seaward of the toe by {p.T_beach:g} s", log)
 

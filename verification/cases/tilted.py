@@ -40,7 +40,10 @@ transient with partial stick is what remains; it is not understood well
 enough yet to say whether it is physical (elastic bodies) or a defect of
 the velocity-form friction at low sliding speed.
 """
+import concurrent.futures
 import dataclasses
+import multiprocessing
+import os
 import time
 
 import numpy as np
@@ -80,12 +83,12 @@ class Params:
     t_end: float = 0.5            # released run [s]
     samples: int = 26
     settle_normal: bool = False   # settle under the normal part of gravity only
+    threads: int = 1              # OpenMP threads of a run (the sweeps run one per core)
     hold_depth: float = 4.0       # velocity regions lie this many cells below the surface
 
 
 QUICK = dict(h=0.05, settle_time=0.5)
 TOL = 0.01                        # 1 % of the closed form (issue 12)
-FRICTION_TOL = 0.02               # mu = 0.2: the bound met at every angle (see the module text)
 STICK_TOL = 0.005                 # sticking: below 0.5 % of the frictionless slide
 ANGLES = (0.0, 10.0, 20.0, 25.0, 30.0, 45.0, 60.0)
 
@@ -172,6 +175,7 @@ def build(p, contact):
     slab = rotated_lattice(0.0, L, -T, 0.0, d, p.alpha, top)
     block = rotated_lattice(p.s_block, p.s_block + p.block[0], 0.0, p.block[1], d, p.alpha, top)
     scene = pympm.Scene(grid, interp=p.interp, dt=dt, gravity=gravity(p, settle=p.settle_normal),
+                        threads=p.threads,
                         damping=p.settle_damping, contact=contact)
     scene.add_particles(slab, mat, body=0)
     scene.add_particles(block, mat, body=1)
@@ -230,10 +234,21 @@ def signed_error(r):
     return error(r) if incline.sticks(r.params) else (r.s[-1] - r.s_exact[-1]) / r.s_exact[-1]
 
 
+def _one(kw):
+    r = run(Params(**kw))
+    return signed_error(r), r
+
+
 def sweep(angles=ANGLES, **kw):
-    """Signed error against the interface angle: list of (alpha, error, result)."""
+    """Signed error against the interface angle: list of (alpha, error,
+    result).  The runs are independent and go to a pool of one process
+    per core (each run is single-threaded and deterministic)."""
     base = {**(QUICK if quick() else {}), **kw}
-    return [(a, signed_error(r), r) for a in angles for r in [run(Params(alpha=a, **base))]]
+    jobs = [dict(base, alpha=a) for a in angles]
+    with concurrent.futures.ProcessPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1),
+                                                mp_context=multiprocessing.get_context("spawn")) as ex:
+        out = list(ex.map(_one, jobs))
+    return [(a, e, r) for a, (e, r) in zip(angles, out)]
 
 
 # The normal schemes compared in the notebook (pympm.Contact options); all
