@@ -39,12 +39,15 @@ def test_layer_at_rest_without_the_plate():
 
 def test_shear_box_courant_sweep_quick():
     """The start of the shear, for Courant numbers around the default: the
-    same cut, every cut point in the new body, nothing much faster than the
-    plate (the slumping free ends reached 38 times its speed by 0.4 s)."""
+    same cut to one point in a hundred (measured 139 and 140 points with the
+    default contact; the seed's contact gave the same count at every
+    Courant number), every cut point in the new body, nothing much faster
+    than the plate (the slumping free ends reached 38 times its speed by
+    0.4 s)."""
     cuts = set()
     for c in SWEEP[::2] + SWEEP[3:4]:
         r = cutoff.run(dataclasses.replace(cutoff.Params(), courant=c, t_end=0.4, samples=2))
         assert r.bodies[-1] == [0, 1] and r.consistent, c
         assert r.v_max.max() < 10 * r.params.plate_v, (c, r.v_max)
         cuts.add(int(r.n_cut[-1]))
-    assert len(cuts) == 1 and cuts.pop() > 100, cuts
+    assert min(cuts) > 100 and max(cuts) - min(cuts) <= 0.01 * min(cuts), cuts

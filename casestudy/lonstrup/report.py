@@ -20,7 +20,7 @@
 # ρ0 = 1900 kg/m³, c = 100 kPa, φ = 1°, ψ = 0° (body 0); drained sand, same E, ν,
 # ρ0, c = 0, φ = 35°, ψ = 5°, dilation cut-off at e0 = 0.5, e_max = 0.8 (body 1);
 # frictional contact clay–sand μ = 0.6 with pympm's default contact (colour-gradient
-# normals, detection from the particle domains, `min_share` 0.2; section 7 compares
+# normals, detection from the particle domains, `min_share` 0.03; section 7 compares
 # the earlier setting); Δt = 0.002 s.  Initial stress by gradually applied gravity
 # with damping (elastic stand-in), then switch to Mohr–Coulomb and raise the clay
 # density (the trigger).
@@ -123,9 +123,10 @@ fig.tight_layout()
 # a short run (3 s; quick mode: 1 m within 1.5 s).  **Bisection** over the bracket
 # [1900, 8000] kg/m³ (1900, the natural density, should stand; 8000 slides), to a
 # tolerance of 50 kg/m³; the reported density is the upper end of the final bracket.
-# If the natural density already meets the criterion (it does with pympm's new
-# contact defaults, section 7), there is nothing to bisect: the trigger is at or
-# below 1900 kg/m³, and the runout bisection below starts from 1900.
+# If the natural density already met the criterion (it did with `min_share` 0.2,
+# an earlier contact default, section 7), there would be nothing to bisect: the
+# trigger would be at or below 1900 kg/m³, and the runout bisection below would
+# start from 1900.  With the default contact 1900 kg/m³ stands.
 
 # %%
 w = time.perf_counter()
@@ -157,12 +158,16 @@ fig.tight_layout()
 # ### The density of the slide run: the smallest that brings the clay to the beach
 #
 # Started, the slide need not reach the beach.  A second bisection, over
-# [trigger, 8000] kg/m³ to 100 kg/m³, finds the smallest density at which the clay
+# [trigger, 6000] kg/m³ to 100 kg/m³, finds the smallest density at which the clay
 # front (1st percentile of the clay x) passes the toe of the slope (x = 90 m) by
 # t = 5.8 s, the time at which the paper's clay and sand interact on the beach
 # (§3.3, Fig. 4).  The slide run below uses that density.  The criterion takes a
 # time from the paper's narrative, not the final position; where the clay comes to
-# rest is then a result.
+# rest is then a result.  The bracket ends at 6000 kg/m³ (`Params.runout_hi`), not
+# at the trigger bracket's 8000: with the default contact the 8000 kg/m³ run fails
+# (det F ≤ 0 in the sand at 2.95 s) and the 7000 kg/m³ run loses a point off the
+# top of the grid at 5.5 s, both before the clay reaches the beach; the earlier
+# contact gives the same density with either bracket (4 466 kg/m³).
 
 # %%
 w = time.perf_counter()
@@ -517,117 +522,149 @@ for t in sorted(res.snaps)[1:]:
 # %% [markdown]
 # Point by point, as seen in the full-resolution default run (figures and numbers
 # above; `casestudy/README.md` records them), with pympm's default contact
-# (colour-gradient normals, `detect="domains"`, `min_share` 0.2).  The geometry is
+# (colour-gradient normals, `detect="domains"`, `min_share` 0.03).  The geometry is
 # the *second revision* of the reconstruction (`data/README.md`): a clay body over
 # the whole face on a tri-linear clay–sand interface (8° under the sand apron, 24°
 # under the face, 60° at the back) cropping out on the apron at x = 93 m.  The
-# natural density 1900 kg/m³ already starts the slide by the one-cell criterion
-# (3.27 m in 3 s), so there is no trigger bisection; the slide runs at the density
-# found by the runout bisection, 2 567 kg/m³ (1.35 × the paper's ρ0).  Section 7
-# shows that both come from `min_share`, and what else changed.
+# natural density 1900 kg/m³ stands (0.92 m in 3 s); the slide starts at
+# 2 281 kg/m³ (1.20 × the paper's ρ0; trigger bisection) and runs at the density
+# found by the runout bisection, 3 560 kg/m³ (1.87 ×).  Section 7 compares the
+# contact settings.
 #
-# 1. *Slip starts at the interface* — **yes.** At 2.9 s the clay has moved 7.5 m
-#    (median) while the sand under the face has moved 0.66 m: the clay slips on the
-#    sand.  But 818 of the 10 136 sand points are plastic at 2.9 s (269 of them at
-#    the upper slope), far more than with the earlier contact (127), so the sand's
-#    plastic deformation is no longer "of little importance" then.  The clay yields
-#    through most of its body (549 of 820 points plastic at 2.9 s), more than the
-#    paper's "some plastic deformations taking place in the clay".
+# 1. *Slip starts at the interface* — **yes, but the sand under the clay follows
+#    later.** At 2.9 s the clay has moved 6.6 m (median) while the sand under the
+#    face has moved 0.71 m: the clay slips on the sand.  255 of the 10 136 sand
+#    points are plastic at 2.9 s (113 of them at the upper slope; earlier contact
+#    128), and the clay yields through most of its body (509 of 820 points), more
+#    than the paper's "some plastic deformations taking place in the clay".  The
+#    sand's deformation does not stay "of little importance": the sand under the
+#    face moves 2.1 m (median) by 5.8 s and 4.1 m by the end (earlier contact 0.24
+#    and 0.15 m), and 3 581 sand points are plastic at the end (earlier 885).
 # 2. *The clay slides down over the sand* — **yes**: its front (1st percentile)
-#    moves from 100.1 m to 95.8 m by 2.9 s and passes the toe of the slope
-#    (x = 90 m) at 5.40 s (the runout bisection asks for 5.8 s, so this is by
+#    moves from 100.1 m to 98.3 m by 2.9 s and passes the toe of the slope
+#    (x = 90 m) at 5.75 s (the runout bisection asks for 5.8 s, so this is by
 #    construction of the density, not a result).
-# 3. *Sand at the beach deforms plastically and helps stop the slide* — **partly**:
-#    plastic beach sand grows from 25 points at 2.9 s to 118 at 5.8 s and 135 at the
-#    end, but the clay is nearly at rest when it reaches the beach (sliding kinetic
-#    energy 98 % of its peak at 2.9 s, 7 % at 5.8 s): it stops at the toe rather
-#    than on the beach.
+# 3. *Sand at the beach deforms plastically and helps stop the slide* — **yes, and
+#    more than that**: plastic beach sand grows from none at 2.9 s to 143 points at
+#    5.8 s, 903 at 9.0 s and 1 105 at the end.  The clay pushes the beach sand ahead
+#    of it into a mound up to about 10 m high at x ≈ 50–70 m, and the beach heaves
+#    by about 1 m as far out as x ≈ 24 m.  The sliding kinetic energy is 45 % of its
+#    peak at 2.9 s, 88 % at 5.8 s (peak at 4.70 s) and still 59 % at 9.0 s.
 # 4. *Plastic zone in the sand at the upper slope (x = 130–150 m), between 5.8 and
-#    9.0 s* — **no, earlier**: 269 plastic sand points there at 2.9 s, 326 at
-#    5.8 s, 327 at the end, under the 60° back left exposed by the clay; the crest
-#    metric retreats 26.3 m (the scarp at the clay's back and that sand), against
-#    7.3 m in the post-slide reconstruction.
-# 5. *Clay at rest between x = 70 and 90 m, after about 9 s* — **at the landward
-#    edge of the range, and 2.65 s early**: the stop criterion is met at 6.35 s;
-#    at rest the front is at 89.6 m (1st percentile; seaward-most clay point
-#    86.1 m), just past the toe, the toe of the deposit runs out 14.4 m (the
-#    reconstruction: 20.1 m), the RMS misfit to the post-slide reconstruction is
-#    2.09 m (the pre-slide profile: 4.94 m), the area below the surface is
-#    unchanged (−0.00 %), but the particle area Σ V0 det F has grown 12.5 %:
-#    isolated cut-off sand points inflate (largest void ratio 388) while sinking
-#    through the dense sand (section 7).  650 sand points are past the cut-off.
+#    9.0 s* — **yes, starting earlier**: 113 plastic sand points there at 2.9 s,
+#    378 at 5.8 s, 497 at 9.0 s, 519 at the end, under the 60° back left exposed by
+#    the clay; the crest metric retreats 34.2 m (the scarp at the clay's back and
+#    that sand), against 7.3 m in the post-slide reconstruction.
+# 5. *Clay at rest between x = 70 and 90 m, after about 9 s* — **at the seaward
+#    edge of the range, 2.3 s late**: the stop criterion is met at 11.30 s; at rest
+#    the front is at 70.8 m (1st percentile; seaward-most clay point 66.6 m).  The
+#    deposit is not the paper's, though: the toe of the surface (where it rises
+#    0.5 m above the settled one) is the beach heave at x = 23 m, a runout of
+#    68.4 m (the reconstruction: 20.1 m); the RMS misfit to the post-slide
+#    reconstruction is 4.30 m (the pre-slide profile: 4.94 m; earlier contact
+#    2.32 m); the area below the surface grows 4.1 % and the particle area
+#    Σ V0 det F 15.5 %: 915 sand points are past the cut-off, and 13 isolated ones
+#    at the clay's base inflate to det F > 10 (largest void ratio 766; section 7).
 #    The "newly formed interface with an inclination opposite to the original
 #    slope" was not checked.
 #
-# What differs and why: with the default contact the density that brings the
-# clay to the beach is 1.35 × the natural one (2 567 kg/m³, against 4 466 with the
-# earlier contact), still above a saturated clay (≈ 2 100–2 300 kg/m³).  Both
-# densities come down, and the natural density starts the slide, because of
-# `min_share` (section 7): a body with less than 20 % of a node's mass takes no
-# part in contact there, which on this grid (h = 2.5 m) is most of the clay–sand
-# interface (contact nodes 164 → 60 in the first 3 s at 1900 kg/m³), and the
-# bodies partly pass through each other.  The grid-independent normals and the
-# domain detection alone leave the densities where they were (2 615 and
-# 4 382 kg/m³, section 7).  The reconstruction's interface was chosen among a few
-# variants (data/README.md) on its behaviour at 1900 kg/m³ with the earlier
-# contact and its size, not on the final position; the slide density was chosen
-# by a criterion that uses the paper's 5.8 s; the final position, stop time,
-# runout and misfit are results.
+# What differs and why: with the default contact the slide starts at 1.20 × the
+# natural density (2 281 kg/m³, against 2 615 with the earlier contact) and reaches
+# the beach by 5.8 s at 1.87 × (3 560 kg/m³, against 4 466), still well above a
+# saturated clay (≈ 2 100–2 300 kg/m³).  Both densities come down because of
+# `min_share` = 0.03 (section 7): with the default normals and detection but
+# `min_share` = 0 they are 2 615 and 4 413 kg/m³.  The clay does not pass into
+# the intact sand and no cut-off point falls through it, but cut-off points at the
+# clay's base still inflate.  The reconstruction's interface was chosen among a
+# few variants (data/README.md) on its behaviour at 1900 kg/m³ with the earlier
+# contact and its size, not on the final position; the slide density was chosen by
+# a criterion that uses the paper's 5.8 s; the final position, stop time, runout
+# and misfit are results.
 
 # %% [markdown]
 # ## 7. The earlier contact and the default one
 #
-# The published figures of this case study were measured with
+# The figures of this case study up to the contact revision were measured with
 # `pympm.Contact(..., normals="hierarchy", detect="velocity", min_share=0)`: York
 # mass-gradient master–slave normals, contact wherever both bodies have mass at a
 # node and approach.  pympm's defaults are now `normals="colour"` (the density
 # gradient of the particle positions smoothed by a radial kernel, independent of
 # the grid's orientation), `detect="domains"` (contact only where the bodies'
-# particle domains touch along the normal) and `min_share=0.2` (a body with less
-# than 20 % of a node's mass takes no part in contact there).  The earlier contact
-# slid 10–20 % short on interfaces at 15–45° to the grid; this interface dips 8, 24
-# and 60°.  `slide.Params(normals="hierarchy", detect="velocity", min_share=0.0)`
-# runs the earlier setting.
+# particle domains touch along the normal; a body none of whose domains the normal
+# line crosses is measured by all its domains within 2.5 h) and `min_share=0.03` (a
+# body with less than 3 % of a node's mass takes no part in contact there).  An
+# intermediate default, `min_share=0.2`, opened this interface: the natural density
+# slid, and isolated cut-off sand points fell through the dense sand
+# (`casestudy/README.md`).  The earlier contact slid 10–20 % short on interfaces at
+# 15–45° to the grid; this interface dips 8, 24 and 60°.
+# `slide.Params(normals="hierarchy", detect="velocity", min_share=0.0)` runs the
+# earlier setting.
 #
 # Below, the **earlier figures are quoted constants** (measured with the same code
-# otherwise, full resolution, `casestudy/README.md`; re-measured in this session
-# and reproduced to the printed digit); the **default's figures are this
-# notebook's own** (sections 2–5).  A third column, measured likewise and quoted:
-# the default normals and detection with `min_share = 0`.  The same-density rows
-# are the sensitivity variants of section 5.  Leak diagnostics, in the final
-# state: the nearest sand point to any clay point (the lattice spacing is
-# 0.83 m), the lowest point of the cut-off body (loose sand), the largest det F.
+# and procedure otherwise, full resolution, `casestudy/README.md`); the
+# **default's figures are this notebook's own** (sections 2–5).  A third column,
+# measured likewise and quoted: the default normals and detection with
+# `min_share = 0`.  The same-density rows are the sensitivity variants of
+# section 5.  Leak checks, in the final state: the nearest sand point to any clay
+# point, and apart the nearest point of the intact sand (body 1) and of the
+# cut-off bodies (the lattice spacing is 0.83 m); the lowest point of the cut-off
+# bodies (loose sand); the deepest cut-off point below the top of the intact sand
+# in its column (2.5 m wide: a point that fell through the sand ends deep below it;
+# one cut at depth started there); the largest det F.
 
 # %%
 OLD = {  # normals="hierarchy", detect="velocity", min_share=0 (full resolution, measured)
     "trigger density [kg/m³]": 2615.0, "runout density [kg/m³]": 4466.0,
     "clay front at 2.9 / 5.8 s [m]": (98.8, 89.9), "clay front passes the toe [s]": 5.80,
-    "stop [s]": 9.80, "clay front at rest, 1st percentile [m]": 77.9,
+    "stop [s]": 9.75, "clay front at rest, 1st percentile [m]": 77.9,
     "seaward-most clay point [m]": 73.8, "runout of the toe [m]": 27.8,
-    "crest retreat [m]": 21.2, "RMS misfit [m]": 2.34, "RMS, settlement removed [m]": 2.11,
-    "area below the surface [%]": 2.04, "particle area Σ V0 det F [%]": 1.42,
-    "points past the cut-off": 321, "largest void ratio": 3.26,
-    "nearest sand to a clay point [m]": 0.23, "lowest cut-off point z [m]": -1.3,
-    "largest det F": 2.8}
-NOMIN = {"trigger density [kg/m³]": 2615.0, "runout density [kg/m³]": 4382.0}  # colour, domains, min_share 0
+    "crest retreat [m]": 21.3, "RMS misfit [m]": 2.32, "RMS, settlement removed [m]": 2.08,
+    "area below the surface [%]": 2.02, "particle area Σ V0 det F [%]": 1.41,
+    "points past the cut-off": 324, "largest void ratio": 3.13,
+    "nearest sand to a clay point [m]": 0.24, " of the intact sand (body 1) [m]": 0.49,
+    " of the cut-off sand [m]": 0.24, "lowest cut-off point z [m]": -1.4,
+    "deepest cut-off point below the sand's top [m]": 3.3, "largest det F": 2.8}
+NOMIN = {  # colour, domains, min_share 0 (full resolution, measured)
+    "trigger density [kg/m³]": 2615.0, "runout density [kg/m³]": 4413.0,
+    "clay front at 2.9 / 5.8 s [m]": (98.6, 89.8), "clay front passes the toe [s]": 5.80,
+    "stop [s]": 11.60, "clay front at rest, 1st percentile [m]": 70.6,
+    "seaward-most clay point [m]": 68.9, "runout of the toe [m]": 56.9,
+    "crest retreat [m]": 29.5, "RMS misfit [m]": 3.68, "RMS, settlement removed [m]": 3.49,
+    "area below the surface [%]": 3.19, "particle area Σ V0 det F [%]": 3.15,
+    "points past the cut-off": 467, "largest void ratio": 8.48,
+    "nearest sand to a clay point [m]": 0.28, " of the intact sand (body 1) [m]": 0.64,
+    " of the cut-off sand [m]": 0.28, "lowest cut-off point z [m]": -6.0,
+    "deepest cut-off point below the sand's top [m]": 4.5, "largest det F": 6.3}
 
 
 def leak(r):
-    """Nearest sand point to a clay point, lowest cut-off point, largest det F (final state)."""
+    """Leak checks of a run's final state: nearest sand point to a clay point (all
+    sand, the intact sand body 1, the cut-off bodies), the lowest cut-off point,
+    the deepest cut-off point below the top of body 1 in its 2.5 m column, and the
+    largest det F."""
     fs = L.final_state(r)
-    pos, mat = fs["pos"], fs["material"]
-    cl, sa = pos[mat == geo.CLAY], pos[mat != geo.CLAY]
-    dmin = min(float(np.sqrt(((sa - x) ** 2).sum(1)).min()) for x in cl)
-    cut = fs["snap"]["body"] >= 2
-    zcut = float(pos[cut, 1].min()) if cut.any() else float("nan")
-    return dmin, zcut, float(np.max(fs["vol"] / fs["vol0"]))
+    pos, mat, body = fs["pos"], fs["material"], fs["snap"]["body"]
+    cl = pos[mat == geo.CLAY]
+
+    def nearest(sel):
+        s = pos[sel]
+        return (min(float(np.sqrt(((s - x) ** 2).sum(1)).min()) for x in cl)
+                if sel.any() and len(cl) else float("nan"))
+
+    cut = body >= 2
+    s1 = pos[body == 1]
+    deep = max((float(s1[np.abs(s1[:, 0] - x) < 1.25, 1].max() - z) for x, z in pos[cut]
+                if (np.abs(s1[:, 0] - x) < 1.25).any()), default=float("nan"))
+    return {"all": nearest(mat != geo.CLAY), "body1": nearest(body == 1), "cut": nearest(cut),
+            "zcut": float(pos[cut, 1].min()) if cut.any() else float("nan"), "deep": deep,
+            "Jmax": float(np.max(fs["vol"] / fs["vol0"]))}
 
 
 hd = res.history
 sand = b0.material == geo.SAND
 sfin = res.snaps[max(res.snaps)]
 fr = [float(hd["clay_front"][int(np.argmin(abs(hd["t"] - tt)))]) for tt in (2.9, 5.8)]
-dmin, zcut, jmax = leak(res)
+lk = leak(res)
 NEW = {"trigger density [kg/m³]": (f"<= {RHO:.0f} (slides)" if trig["met_at_low_end"] else RHO),
        "runout density [kg/m³]": RHO_RUN, "clay front at 2.9 / 5.8 s [m]": tuple(fr),
        "clay front passes the toe [s]": tb, "stop [s]": float(hd["t"][-1]),
@@ -639,55 +676,59 @@ NEW = {"trigger density [kg/m³]": (f"<= {RHO:.0f} (slides)" if trig["met_at_low
        "particle area Σ V0 det F [%]": 100 * M["particle_area_change"],
        "points past the cut-off": int((sfin["cut"] > 0).sum()),
        "largest void ratio": float(np.nanmax(sfin["e"][sand])),
-       "nearest sand to a clay point [m]": dmin, "lowest cut-off point z [m]": zcut,
-       "largest det F": jmax}
+       "nearest sand to a clay point [m]": lk["all"], " of the intact sand (body 1) [m]": lk["body1"],
+       " of the cut-off sand [m]": lk["cut"], "lowest cut-off point z [m]": lk["zcut"],
+       "deepest cut-off point below the sand's top [m]": lk["deep"], "largest det F": lk["Jmax"]}
 print(("QUICK MODE: the default column is the coarse grid, the others full resolution\n"
        if QUICK else ""))
-print(f"{'quantity':42s} {'earlier contact':>16s} {'default contact':>16s} {'min_share 0':>12s}")
-def nd(k):
-    return (0 if "kg/m³" in k or "points" in k else 2 if ("RMS" in k or "%" in k or "[s]" in k or "void" in k
-                                                         or "nearest" in k) else 1)
-
-
+print(f"{'quantity':48s} {'earlier contact':>16s} {'default contact':>16s} {'min_share 0':>12s}")
 for k in OLD:
-    print(f"{k:42s} {fmt(OLD[k], nd(k)):>16s} {fmt(NEW[k], nd(k)):>16s} "
-          f"{fmt(NOMIN.get(k, '—'), nd(k)):>12s}")
+    print(f"{k:48s} {fmt(OLD[k], 2):>16s} {fmt(NEW[k], 2):>16s} {fmt(NOMIN[k], 2):>12s}")
 
 # %% [markdown]
 # The same density with the three contact settings (section 5's variants): what the
-# contact alone does at the default's slide-run density.
+# contact alone does at the default's slide-run density (nearest: clay to the intact
+# sand / to the cut-off sand; deep: deepest cut-off point below the sand's top).
 
 # %%
 print(f"at {RHO_RUN:.0f} kg/m³:")
-print(f"{'contact':22s} {'stop':>6s} {'ended':>8s} {'clay x1%':>8s} {'runout':>7s} {'RMS':>6s} {'cut':>5s} "
-      f"{'nearest':>8s} {'z cut':>6s} {'max J':>7s}")
+print(f"{'contact':18s} {'stop':>6s} {'ended':>8s} {'clay x1%':>8s} {'runout':>7s} {'RMS':>6s} {'cut':>5s} "
+      f"{'near b1':>7s} {'near cut':>8s} {'z cut':>6s} {'deep':>5s} {'max J':>7s}")
 for label, q, r, e in SENS:
     if label in ("default", "old contact", "min_share = 0"):
         m = e["metrics"]
-        dm, zc, jm = leak(r)
+        x = leak(r)
         name = {"default": "default", "old contact": "earlier contact"}.get(label, label)
-        print(f"{name:22s} {r.history['t'][-1]:6.2f} {r.stopped:>8s} {m['clay_front_p1']:8.1f} "
-              f"{m['runout']:7.1f} {m['rms_run_vs_survey']:6.2f} {r.history['n_cut'][-1]:5d} "
-              f"{dm:8.2f} {zc:6.1f} {jm:7.1f}")
+        print(f"{name:18s} {r.history['t'][-1]:6.2f} {r.stopped if not r.failure else 'FAILED':>8s} "
+              f"{m['clay_front_p1']:8.1f} {m['runout']:7.1f} {m['rms_run_vs_survey']:6.2f} "
+              f"{r.history['n_cut'][-1]:5d} {x['body1']:7.2f} {x['cut']:8.2f} {x['zcut']:6.1f} "
+              f"{x['deep']:5.1f} {x['Jmax']:7.1f}")
 
 # %% [markdown]
 # Reading (full resolution; `casestudy/README.md` has the measurements behind it):
-# the densities come down with the default contact, but not because of the
-# grid-independent normals: with `min_share = 0` the colour normals and the domain
-# detection give the earlier trigger (2 615 kg/m³) and nearly the earlier runout
-# density (4 382 against 4 466, one bisection step).  `min_share = 0.2` does it: a
-# body with less than a fifth of a node's mass is not corrected there, and with
-# 2.5 m cells and a clay body a few cells thick that is most of the interface
-# (164 → 60 contact nodes at 1900 kg/m³).  The clay then moves into the sand
-# (nearest clay–sand points 0.02 m apart at the end, against 0.23 m with the
-# earlier contact), the natural density starts the slide (3.27 m in 3 s; at rest
-# after 8.40 s with its front at 90.9 m, just short of the toe), and isolated
-# cut-off sand points, never 20 % of a node's mass inside the dense sand, get no
-# contact at all: they fall through it (one from z = 0.2 m to −16 m in about
-# 1.8 s, ½ g t²) and inflate (det F up to 260), which is the +12.5 % particle area.
-# The slide-run density 2 567 kg/m³ is still above a saturated clay (≈ 2 300).
-# The runout criterion is also ill-conditioned now: the front at 5.8 s lies between
-# 89.4 and 92.7 m for every density from 1900 to 2 663 kg/m³, not monotonically.
+# the densities come down with the default contact, and `min_share = 0.03` does it:
+# with `min_share = 0` the colour normals and the domain detection give the earlier
+# trigger (2 615 kg/m³) and nearly the earlier runout density (4 413 against
+# 4 466).  With 0.03 a body with less than 3 % of a node's mass is left out of that
+# node's contact (at 1900 kg/m³ after 3 s, 100 contact nodes against 166 with
+# `min_share = 0`), the trigger falls to 2 281 kg/m³ (1.20 ×) and the runout
+# density to 3 560 kg/m³ (1.87 ×), still above a saturated clay (≈ 2 300).
+#
+# **The bodies do not interpenetrate**: at the end the clay keeps 0.94 m from the
+# intact sand (the lattice spacing is 0.83 m; earlier contact 0.49 m), and no
+# cut-off point has sunk into the sand (the deepest lies 4.8 m below the sand's top
+# in its column, and it was cut deeper than that); the lowest is at z = −5.0 m,
+# beach sand pushed down 1.3 m.  (With `min_share = 0.2` one fell from the
+# interface to 16 m below the beach, and another ended 34 m below the sand's top.)
+# **The cut-off sand still misbehaves**: clay points come within 0.05 m of cut-off
+# points (earlier contact 0.24 m), and 13 isolated cut-off points at the clay's
+# base inflate to det F > 10 (largest 511), which is most of the +15.5 % particle
+# area (660 of 1 170 m²).  The slide is also a different one: the sand under the
+# clay moves and yields (4.1 m median, 3 581 plastic sand points at the end,
+# against 0.15 m and 885), the beach sand is pushed into a mound ahead of the clay,
+# and the deposit fits the reconstruction worse (RMS 4.30 m against 2.32 m).  The
+# runout criterion is again not monotonic near its answer: the front at 5.8 s is
+# 90.6 m at 3 211 kg/m³ but 91.5 m at 3 443 and 90.9 m at 3 501.
 
 # %% [markdown]
 # ## Run time

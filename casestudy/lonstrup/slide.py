@@ -47,8 +47,12 @@ several degrees off on a tilted one (the interface here dips 8, 24 and 60
 degrees).  Contact is detected where the bodies' particle domains touch
 along the normal (``detect="domains"``; the earlier "velocity": wherever
 both have mass at a node and approach), and a body with less than
-``min_share`` (20 %) of a node's mass takes no part in contact there (the
-earlier setting: 0).  ``Params(normals="hierarchy", detect="velocity",
+``min_share`` (3 %) of a node's mass takes no part in contact there (the
+earlier setting: 0; an intermediate default, 0.2, let isolated cut-off
+sand points fall through the sand, README).  With the
+default contact the runout bracket ends at ``runout_hi`` = 6000 kg/m^3,
+not 8000: the 8000 kg/m^3 run fails (det F <= 0) before the clay reaches
+the beach.  ``Params(normals="hierarchy", detect="velocity",
 min_share=0.0)`` runs the earlier contact (README: old and new compared).
 **Sand is the master** (``order=(1, 0)``): the
 sand body is large and continuous across the whole interface, so its density
@@ -109,7 +113,7 @@ class Params:
     # normals="hierarchy", detect="velocity", min_share=0.0
     normals: str = "colour"         # radial-kernel colour-gradient normals from the particle positions
     detect: str = "domains"         # contact only where the bodies' particle domains touch
-    min_share: float = 0.03          # a body with < 20 % of a node's mass takes no part in contact there
+    min_share: float = 0.03         # a body with < 3 % of a node's mass takes no part in contact there
     t_end: float = 12.0             # [s] limit (paper, 3.3: the slide lasts about 9 s); the stop criterion ends it
     sample_every: int = 25          # history and stop-test interval [steps] (0.05 s; the callback costs ~4 %, at 10 steps ~10 %)
     snap_every: float = 0.5         # regular HDF5 snapshots [s], plus PAPER_TIMES
@@ -349,8 +353,8 @@ def find_trigger(settled, p=None, log=None, allow_low=False):
     is checked first (the low end must stand, the high end slide).  If the
     low end already slides, this raises, or with ``allow_low`` returns that
     end as the density with ``met_at_low_end`` True (the trigger is then at
-    or below it; with the new contact defaults the natural 1900 kg/m^3
-    slides, README).
+    or below it; with ``min_share`` 0.2, an earlier default, the natural
+    1900 kg/m^3 slid, README).
 
     Returns
     -------

@@ -125,18 +125,18 @@ def test_contact_params():
     from casestudy.lonstrup import slide as L
     c, d = L.contact(L.Params()), pympm.Contact()
     assert (c.normals, c.detect, c.min_share) == (d.normals, d.detect, d.min_share)
-    assert (c.normals, c.detect, c.min_share) == ("colour", "domains", 0.2)
+    assert (c.normals, c.detect, c.min_share) == ("colour", "domains", 0.03)
     o = L.contact(L.Params(normals="hierarchy", detect="velocity", min_share=0.0))
     assert (o.normals, o.detect, o.min_share) == ("hierarchy", "velocity", 0.0)
     assert o.order == [geo.SAND, geo.CLAY] and o.mu(geo.CLAY, geo.SAND) == 0.6
 
 
 def test_slide_quick_runs_and_writes(tmp_path):
-    """Coarse grid: with the earlier contact (normals="hierarchy",
-    detect="velocity", min_share=0) the natural density does not meet the
-    quick trigger criterion and the stop criterion ends the run with the
-    clay where it was; with pympm's default contact the natural density
-    slides; a heavy clay slides along the interface and reaches the beach,
+    """Coarse grid: with pympm's default contact and with the earlier one
+    (normals="hierarchy", detect="velocity", min_share=0) the natural
+    density does not meet the quick trigger criterion, and the stop
+    criterion ends the default run with the clay where it was; a heavy
+    clay slides along the interface and reaches the beach,
     the HDF5 file holds the paper's snapshot times reached and the history,
     and the evaluation returns finite metrics.
 
@@ -147,19 +147,20 @@ def test_slide_quick_runs_and_writes(tmp_path):
     import h5py
     p = L.QUICK()
     st = L.settle(p)
-    # the default contact (min_share 0.2) lets the clay slide at the natural
-    # density (measured on this grid: 1.48 m in 1.5 s, 7.6 m by 6 s; on the
-    # full grid 3.27 m in 3 s, README "Earlier and default contact")
-    rd = L.run(st, p, 1900.0, t_end=p.T_short, stop=False, keep=())
-    assert not rd.failure and L.slid(rd, p), rd.history["disp_clay"].max()
+    # the natural density stands with the default contact (min_share 0.03;
+    # measured on this grid: 0.42 m in 1.5 s; full grid 0.92 m in 3 s) and
+    # with the earlier one (0.21 m; full grid 0.40 m).  With min_share 0.2,
+    # an intermediate default, it slid (1.48 m; full grid 3.27 m; README
+    # "Earlier and default contact").
     po = replace(p, normals="hierarchy", detect="velocity", min_share=0.0)   # the earlier contact
-    r0 = L.run(st, po, 1900.0, t_end=p.T_short, stop=False)
-    assert not r0.failure and not L.slid(r0, po), r0.history["disp_clay"].max()
+    for q in (p, po):
+        r0 = L.run(st, q, 1900.0, t_end=p.T_short, stop=False, keep=())
+        assert not r0.failure and not L.slid(r0, q), (q.min_share, r0.history["disp_clay"].max())
     # at the natural density the stop criterion (the clay's windowed sliding
     # kinetic energy below 1 % of its peak) ends the run well before t_end,
-    # with the clay front where it started (measured, earlier contact:
-    # 4.15 s, 0.23 m)
-    rs = L.run(st, po, 1900.0, keep=())
+    # with the clay front where it started (measured, default contact:
+    # 5.00 s, 0.6 m; earlier contact 4.15 s, 0.23 m)
+    rs = L.run(st, p, 1900.0, keep=())
     h = rs.history
     assert rs.stopped == "kinetic" and h["t"][-1] < p.t_end - 1.0, (rs.stopped, h["t"][-1])
     assert abs(h["clay_front"][-1] - h["clay_front"][0]) < 1.0 and not L.reached_beach(rs, p)

@@ -86,5 +86,28 @@ int main(void)
         CHECK(mpm_contact_node(2, m, v, grad, sig, mu, MPM_NORMALS_HIERARCHY, 0.0, NULL, 0.0, NULL, 0.0) == 0 && v[0] == 1.0,
               "zero normal: corrected");
     }
+    /* domain detection: two bodies approaching along x at 1 m/s relative,
+     * dt = 0.01 s: a gap of 0.02 m stays open in the step (no correction),
+     * 0.005 m closes (corrected, momentum kept); the same for the
+     * difference rule, whose normals are opposite too */
+    {
+        const double m[2] = {2.0, 1.0}, grad[4] = {1.0, 0.0, -1.0, 0.0}, sig[3] = {-1, -1, 0};
+        const double mu[2] = {0.3, 0.3};
+        for (int rule = 0; rule < 2; rule++) {
+            const int nr = rule ? MPM_NORMALS_DIFFERENCE : MPM_NORMALS_HIERARCHY;
+            double v[4] = {0.5, 0.2, -0.5, 0.0};
+            double sep[2] = {0.02, 0.02};
+            CHECK(mpm_contact_node(2, m, v, grad, sig, mu, nr, 0.0, NULL, 0.0, sep, 0.01) == 0 &&
+                      v[0] == 0.5,
+                  "rule %d: apart after the step but corrected", nr);
+            sep[0] = sep[1] = 0.005;
+            const double p0 = m[0] * v[0] + m[1] * v[2], q0 = m[0] * v[1] + m[1] * v[3];
+            CHECK(mpm_contact_node(2, m, v, grad, sig, mu, nr, 0.0, NULL, 0.0, sep, 0.01) == 2,
+                  "rule %d: touching within the step but not corrected", nr);
+            CHECK(fabs(m[0] * v[0] + m[1] * v[2] - p0) < 1e-15 &&
+                      fabs(m[0] * v[1] + m[1] * v[3] - q0) < 1e-15 && fabs(v[0] - v[2]) < 1e-15,
+                  "rule %d: momentum or normal velocity after the correction", nr);
+        }
+    }
     return check_report("t6_contact");
 }
