@@ -21,24 +21,27 @@ settle with local damping and the bodies stuck, release (damping off,
 friction mu, time 0), and follow the block's centre of mass along the
 slope.  ``error`` is as in ``incline``.
 
-Measured (h = 0.025, uGIMP, default contact: colour normals, domain
-detection, min_share = 0.2; signed slide error at alpha = 0, 10, 20, 25,
-30, 45, 60 degrees):
+Measured (h = 0.025, uGIMP, E = 100 MPa, default contact: colour normals,
+domain detection, min_share = 0.03; |slide error| at alpha = 0, 10, 20,
+25, 30, 45, 60 degrees):
 
-    mu = 0      -0.51  +0.16  -0.12  +0.00  -0.08  +0.02  -0.00 %
-    mu = 0.2    -0.97  +0.93  -0.04  +0.11  +1.68  +0.05  +1.73 %
-    mu = 0.6    sticks: 1e-4 to 7e-4 of the frictionless slide
+    mu = 0      0.56  0.11  0.15  0.27  0.29  0.08  0.18 %
+    mu = 0.2    0.52  0.08  0.18  0.03  1.18  0.85  0.22 %
+    mu = 0.6    sticks: 1e-5 to 5e-4 of the frictionless slide
 
 and with the seed's algorithm (York normals, detection wherever both
 bodies have mass, every body at every node) a frictionless block slides
-15 % short at 25 and 45 degrees.  The friction misses of up to 1.7 % come
-from the first 20-50 ms after the release: the sliding acceleration of the
-second half of the run is within 0.3 % at every angle, and the excess
-slide grows with refinement at some angles (10 degrees: +0.9 % at h, +0.6
-% at h/2 with min_share; +2.6 %, +3.4 % without it).  The elastic release
-transient with partial stick is what remains; it is not understood well
-enough yet to say whether it is physical (elastic bodies) or a defect of
-the velocity-form friction at low sliding speed.
+15 % short at 25 and 45 degrees (h = 0.025) and stops at h = 0.05.  The
+1 % is missed at 30 degrees with mu = 0.2.  What remains there comes from
+the first 20-50 ms after the release: the elastic shear stored while the
+bodies settle stuck is released when the friction drops (with E = 10 MPa
+it gave +1.7 % at 30 and 60 degrees, with 100 MPa +1.2 and 0.2 %), and
+fringe nodes where one body holds a small share of the mass stick with a
+large apparent approach and carry normal impulse almost without friction
+(leaving bodies below 20 % of a node's mass out of contact removed that,
+but let thin bodies pass through each other; the default leaves out only
+those below 3 %).  The sliding acceleration of the second half of the run
+is within 1 % at every angle.
 """
 import concurrent.futures
 import dataclasses
