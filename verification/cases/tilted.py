@@ -40,8 +40,7 @@ fringe nodes where one body holds a small share of the mass stick with a
 large apparent approach and carry normal impulse almost without friction
 (leaving bodies below 20 % of a node's mass out of contact removed that,
 but let thin bodies pass through each other; the default leaves out only
-those below 3 %).  The sliding acceleration of the second half of the run
-is within 1 % at every angle.
+those below 3 %).
 """
 import concurrent.futures
 import dataclasses
