@@ -14,7 +14,10 @@
  * normals), sig the
  * nodal stress (xx, yy, xy) [Pa] of the node (mass-weighted over all
  * bodies: the interface carries one traction), mu[c] the friction
- * coefficient of body c against its partner, normals an mpm_normals.
+ * coefficient of body c against its partner, normals the rule that
+ * combines the gradients: MPM_NORMALS_HIERARCHY (also for the smoothed and
+ * colour gradients, which the caller puts into grad), _INDEPENDENT or
+ * _DIFFERENCE.
  *
  * With v_cm = sum m v / sum m and n_c the outward unit normal of body c,
  * body c is corrected when it approaches (dn = (v_c - v_cm).n_c > 0) and
