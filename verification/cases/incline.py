@@ -168,16 +168,24 @@ def run(p=None):
     x_start = sim.pos[0][blk].mean()
     _settle_and_release(sim, p, _contact(p, p.mu))
     x0 = sim.pos[0][blk].mean()
+    t, s, n_run = follow(sim, p, dt, lambda: sim.pos[0][blk].mean())
+    return Result(p, t, s, exact(p.theta, p.mu, t), exact(p.theta, 0.0, t), sim.n,
+                  n_run, time.perf_counter() - t0, x0 - x_start)
+
+
+def follow(sim, p, dt, position):
+    """Run for p.t_end in p.samples pieces; returns the sample times [s],
+    the displacement position() - position() at the start [m] and the
+    number of steps."""
+    x0 = position()
     n_run = int(round(p.t_end / dt))
     marks = np.unique(np.linspace(0, n_run, p.samples).round().astype(int))
     t, s = [0.0], [0.0]
     for a, b in zip(marks[:-1], marks[1:]):
         sim.run(int(b - a))
         t.append(sim.time)
-        s.append(sim.pos[0][blk].mean() - x0)
-    t = np.array(t)
-    return Result(p, t, np.array(s), exact(p.theta, p.mu, t), exact(p.theta, 0.0, t), sim.n,
-                  n_run, time.perf_counter() - t0, x0 - x_start)
+        s.append(position() - x0)
+    return np.array(t), np.array(s), n_run
 
 
 def sticks(p):

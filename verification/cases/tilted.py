@@ -208,15 +208,8 @@ def run(p=None):
     sim.set_contact(pympm.Contact(friction=p.mu, **kw))
     sim.set_time(0.0, 0)
     s0 = along()
-    n_run = int(round(p.t_end / dt))
-    marks = np.unique(np.linspace(0, n_run, p.samples).round().astype(int))
-    t, s = [0.0], [0.0]
-    for a, b in zip(marks[:-1], marks[1:]):
-        sim.run(int(b - a))
-        t.append(sim.time)
-        s.append(along() - s0)
-    t = np.array(t)
-    return Result(p, t, np.array(s), incline.exact(p.theta, p.mu, t),
+    t, s, n_run = incline.follow(sim, p, dt, along)
+    return Result(p, t, s, incline.exact(p.theta, p.mu, t),
                   incline.exact(p.theta, 0.0, t), sim.n, n_run, time.perf_counter() - t0,
                   s0 - s_start)
 
