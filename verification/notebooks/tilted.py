@@ -51,9 +51,10 @@ print(P)
 # %%
 schemes = ({k: case.SCHEMES[k] for k in ("colour (default)", "hierarchy (York)")}
            if quick() else case.SCHEMES)
+SCHEME_ANGLES = ANGLES if quick() else (0.0, 10.0, 25.0, 45.0, 60.0)
 by_scheme = {}
 for label, kw in schemes.items():
-    by_scheme[label] = [(a, e) for a, e, _ in case.sweep(ANGLES, mu=0.0, **Q, **kw)]
+    by_scheme[label] = [(a, e) for a, e, _ in case.sweep(SCHEME_ANGLES, mu=0.0, **Q, **kw)]
 fig, ax = plt.subplots(figsize=(6.5, 4))
 for label, rows in by_scheme.items():
     ax.plot([a for a, _ in rows], [100 * e for _, e in rows], "o-", label=label)
@@ -63,7 +64,7 @@ ax.set_ylabel("slide error (s - s_exact)/s_exact [%]")
 ax.set_yscale("symlog", linthresh=1.0)
 ax.legend(fontsize=7)
 plt.show()
-print(f"{'scheme':>18} " + " ".join(f"{a:>7.0f}°" for a in ANGLES))
+print(f"{'scheme':>18} " + " ".join(f"{a:>7.0f}°" for a in SCHEME_ANGLES))
 for label, rows in by_scheme.items():
     print(f"{label:>18} " + " ".join(f"{100 * e:+7.2f}%" for _, e in rows))
 
