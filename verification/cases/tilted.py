@@ -29,6 +29,10 @@ domain detection, min_share = 0.03; |slide error| at alpha = 0, 10, 20,
     mu = 0.2    0.52  0.08  0.18  0.03  1.18  0.85  0.22 %
     mu = 0.6    sticks: 1e-5 to 5e-4 of the frictionless slide
 
+MPM (gauss2), signed, at 10, 30, 45, 60 degrees: mu = 0 -0.08 (-0.08),
+-0.20 (-0.22), -0.16 (-0.09), -0.32 (-0.29) %; mu = 0.2 -0.18 (-0.05),
++1.12 (+1.45), +0.87 (+0.97), -0.43 (-0.46) %.
+
 and with the seed's algorithm (York normals, detection wherever both
 bodies have mass, every body at every node) a frictionless block slides
 15 % short at 25 and 45 degrees (h = 0.025) and stops at h = 0.05.  The
