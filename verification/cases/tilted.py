@@ -31,7 +31,8 @@ domain detection, min_share = 0.03; |slide error| at alpha = 0, 10, 20,
 
 MPM (gauss2), signed, at 10, 30, 45, 60 degrees: mu = 0 -0.08 (-0.08),
 -0.20 (-0.22), -0.16 (-0.09), -0.32 (-0.29) %; mu = 0.2 -0.18 (-0.05),
-+1.12 (+1.45), +0.87 (+0.97), -0.43 (-0.46) %.
++1.12 (+1.45), +0.87 (+0.97), -0.43 (-0.46) %.  uGIMP at h/2 = 0.0125,
+mu = 0.2: 0.25 % at 10 degrees, 0.41 % at 30.
 
 and with the seed's algorithm (York normals, detection wherever both
 bodies have mass, every body at every node) a frictionless block slides
