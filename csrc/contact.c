@@ -265,10 +265,10 @@ static void contact_geometry(mpm_sim *s, int normals, int domains)
                 }
             }
         if (!domains) continue;
-        for (int q = 0; q < 2 * MPM_MAX_BODIES; q++)
+        for (int q = 0; q < nb; q++) /* the bodies of this tile, both halves */
             for (int e = 0; e < MPM_TILE * MPM_TILE; e++) {
-                tg->lo[q][e] = INFINITY;
-                tg->hi[q][e] = -INFINITY;
+                tg->lo[q][e] = tg->lo[q + MPM_MAX_BODIES][e] = INFINITY;
+                tg->hi[q][e] = tg->hi[q + MPM_MAX_BODIES][e] = -INFINITY;
             }
         MPM_FOR_NEAR_NODES(s, t, slot, box, on, {
             const double nx = tg->n[node][0], ny = tg->n[node][1];

@@ -298,15 +298,21 @@ variants = {"domains (default)": {},
                                      gap=1.0)}
 print(f"{'detection':>18} {'h':>6} {'first correction [s]':>21} {'KE min [s]':>11} "
       f"{'rebound':>8} {'1 - E_end/E_0':>14}")
+def summary_or_failure(head, p):
+    """The summary of a run, or None after printing its failure."""
+    rr = case.run(p)
+    if rr.failure:
+        print(f"{head}  failed: {rr.failure[:70]}")
+        return None
+    return case.summary(rr)
+
+
 for label, kw in variants.items():
     for h in (0.05, 0.025):
-        rr = case.run(replace(base, h=h, **kw))
-        if rr.failure:
-            print(f"{label:>18} {h:6.3f}  failed: {rr.failure[:70]}")
-            continue
-        ss = case.summary(rr)
-        print(f"{label:>18} {h:6.3f} {ss['t_corrected']:21.3f} {ss['t_ke_min']:11.3f} "
-              f"{ss['rebound']:8.3f} {ss['energy_loss']:+14.4f}")
+        ss = summary_or_failure(f"{label:>18} {h:6.3f}", replace(base, h=h, **kw))
+        if ss:
+            print(f"{label:>18} {h:6.3f} {ss['t_corrected']:21.3f} {ss['t_ke_min']:11.3f} "
+                  f"{ss['rebound']:8.3f} {ss['energy_loss']:+14.4f}")
 print(f"rigid-motion touch: {case.rigid_contact_time(base):.3f} s")
 
 # %% [markdown]
@@ -314,18 +320,14 @@ print(f"rigid-motion touch: {case.rigid_contact_time(base):.3f} s")
 #
 # Energy lost, momentum, and the first correction against the rigid touch, on 20, 40 and
 # 80 cells a side. The bounds of the test (`GRID_LOSS`) are beside the measured values
-# in the case module; the losses fall with h for uGIMP, and MPM and gauss2 fail on the
-# finest grid after the rebound (`GRID_FAILS`).
+# in the case module; every run completes and the losses fall with h.
 
 # %%
 grid_hs = (0.05,) if quick() else (0.05, 0.025, 0.0125)
 print(f"{'h':>7} {'interp':>7} {'loss':>8} {'momentum':>9} {'first corr. - t_c [s]':>22}")
 for h in grid_hs:
     for interp in ("mpm", "ugimp", "gauss2"):
-        rr = case.run(replace(base, h=h, interp=interp))
-        if rr.failure:
-            print(f"{h:7.4f} {interp:>7}  failed: {rr.failure[:60]}")
-            continue
-        ss = case.summary(rr)
-        print(f"{h:7.4f} {interp:>7} {ss['energy_loss']:+8.4f} {ss['momentum']:9.1e} "
-              f"{ss['t_corrected'] - t_c:+22.3f}")
+        ss = summary_or_failure(f"{h:7.4f} {interp:>7}", replace(base, h=h, interp=interp))
+        if ss:
+            print(f"{h:7.4f} {interp:>7} {ss['energy_loss']:+8.4f} {ss['momentum']:9.1e} "
+                  f"{ss['t_corrected'] - t_c:+22.3f}")
