@@ -2,10 +2,14 @@
 
 Run from anywhere as ``python pympm/_build.py`` (``make py`` does this).  The
 compiled module is copied into ``pympm/`` and finds ``build/libmpm.so``
-through the rpath ``$ORIGIN/../build``.
+through the rpath ``$ORIGIN/../build``.  ``package_ffi`` is the builder of
+``pip install .`` (setup.py): the C sources compiled into the extension
+itself, with portable flags (no -march=native).
 """
+import glob
 import os
 import shutil
+import subprocess
 
 import cffi
 
@@ -26,6 +30,28 @@ ffi.set_source(
     library_dirs=[BUILD],
     extra_link_args=["-Wl,-rpath,$ORIGIN/../build"],
 )
+
+
+def package_ffi():
+    """The installed package's extension: csrc/*.c compiled in, OpenMP, GSL
+    (flags from gsl-config when present)."""
+    if shutil.which("gsl-config"):
+        cflags = subprocess.check_output(["gsl-config", "--cflags"], text=True).split()
+        libs = subprocess.check_output(["gsl-config", "--libs"], text=True).split()
+    else:
+        cflags, libs = [], ["-lgsl", "-lgslcblas"]
+    builder = cffi.FFI()
+    with open(os.path.join(CSRC, "mpm_api.h")) as f:
+        builder.cdef(f.read())
+    builder.cdef('extern "Python" int _pympm_run_callback(void *, int64_t, double);')
+    builder.set_source("pympm._mpm", '#include "mpm.h"',
+                       sources=sorted(os.path.relpath(p, ROOT)
+                                      for p in glob.glob(os.path.join(CSRC, "*.c"))),
+                       include_dirs=["csrc"],
+                       extra_compile_args=["-std=c99", "-O3", "-fno-trapping-math",
+                                           "-fopenmp"] + cflags,
+                       extra_link_args=["-fopenmp"] + libs + ["-lm"])
+    return builder
 
 
 def main():
