@@ -45,7 +45,16 @@ fringe nodes where one body holds a small share of the mass stick with a
 large apparent approach and carry normal impulse almost without friction
 (leaving bodies below 20 % of a node's mass out of contact removed that,
 but let thin bodies pass through each other; the default leaves out only
-those below 3 %).
+those below 3 %).  Sampled every 5 ms after the release (30 degrees, mu =
+0.2), the block gains 8.7 mm/s over the closed form in the first 15 ms and
+keeps that lead (it fades slowly, to 7.7 mm/s at 0.2 s): the friction acts
+at about 60 % of mu N during the onset of slip and at mu N after it; with
+the settling damping of 0.5 the block also lifts off at 6 mm/s when the
+damping is switched off (0.6 mm/s with a settling damping of 0.1, which
+gives +0.63 % after 1 s of settling but +1.14 % after 2 s: at this level
+the figure depends on the state the settling leaves).  The stuck block is
+never quite at rest under the domain test (mean normal velocity 0.3 to
+1.1 mm/s, sampled every 0.1 s of the settling).
 """
 import concurrent.futures
 import dataclasses
