@@ -84,3 +84,34 @@ double mpm_wtime(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 #endif
 }
+
+/* The error of a particle fault f during the named phase of a step. */
+mpm_status mpm_fault_status(mpm_ctx *ctx, const mpm_sim *s, mpm_fault f, const char *phase)
+{
+    const mpm_particles *P = &s->p;
+    const int64_t n = P->n, p = f.p;
+    const double x = P->pos[p], y = P->pos[n + p];
+    switch (f.code) {
+    case MPM_EBOUNDS:
+        return MPM_FAIL(ctx, MPM_EBOUNDS, s->step, p,
+                        "step %lld: particle %lld at (%g, %g) left the grid (box [%g, %g] x [%g, %g]"
+                        " with its stencil padding) during %s",
+                        (long long)s->step, (long long)p, x, y, s->g.ox,
+                        s->g.ox + (double)s->g.nx * s->g.h, s->g.oy,
+                        s->g.oy + (double)s->g.ny * s->g.h, phase);
+    case MPM_EJACOBIAN:
+        return MPM_FAIL(ctx, MPM_EJACOBIAN, s->step, p,
+                        "step %lld: det F <= 0 at particle %lld at (%g, %g) during %s "
+                        "(the time step may be too large or the material inverted)",
+                        (long long)s->step, (long long)p, x, y, phase);
+    case MPM_ENOCONV:
+        return MPM_FAIL(ctx, MPM_ENOCONV, s->step, p,
+                        "step %lld: return mapping failed at particle %lld at (%g, %g)",
+                        (long long)s->step, (long long)p, x, y);
+    default:
+        return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
+                        "step %lld: non-finite value at particle %lld (position (%g, %g), "
+                        "velocity (%g, %g)) during %s",
+                        (long long)s->step, (long long)p, x, y, P->vel[p], P->vel[n + p], phase);
+    }
+}

@@ -342,10 +342,16 @@ static inline mpm_nodal *mpm_field_of(const mpm_sim *s, int64_t p)
     return s->ct.multi ? s->ct.field[s->p.body[p]] : (mpm_nodal *)&s->g.all;
 }
 
-/* One time step (phases in step.c, transfers in p2g.c, g2p.c). */
+/* One time step (step.c). */
 mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s);
-/* Bin particles, compute stencils, activate tiles: the start of every step. */
+/* Bin particles, compute stencils, activate tiles: the start of every step
+ * (binning.c). */
 mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s);
+/* Timed phases (mpm_timing.seconds, in this order). */
+enum { MPM_PH_BIN, MPM_PH_STENCIL, MPM_PH_P2G, MPM_PH_GRID, MPM_PH_G2P, MPM_PH_OTHER };
+/* The status and message of a particle fault during a phase of step s
+ * (error.c). */
+mpm_status mpm_fault_status(mpm_ctx *ctx, const mpm_sim *s, mpm_fault f, const char *phase);
 
 /* Transfers (p2g.c).  `with_force`: also scatter internal and external
  * forces from the current stresses.  `fint_only`: scatter internal forces
