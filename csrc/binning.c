@@ -210,7 +210,7 @@ mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
     s->dilate = dilate;
     MPM_TRY(mpm_contact_prepare(ctx, s, dilate));
     mpm_nodal *fl[MPM_MAX_BODIES];
-    const int nf = mpm_fields_in_use(s, fl);
+    const int nf = mpm_grid_fields(s, fl);
     s->timing.active_nodes = 0;
     for (int b = 0; b < nf; b++) s->timing.active_nodes += fl[b]->n_active * MPM_TILE * MPM_TILE;
     s->timing.seconds[MPM_PH_BIN] += mpm_wtime() - t1;

@@ -327,21 +327,6 @@ static void node_grad_smoothed(const mpm_grid *g, const mpm_nodal *f, int64_t n,
     out[1] = gy;
 }
 
-int mpm_fields_in_use(const mpm_sim *s, mpm_nodal **out)
-{
-    const mpm_contact *ct = &s->ct;
-    if (!ct->multi) {
-        out[0] = (mpm_nodal *)&s->g.all;
-        return 1;
-    }
-    int k = 0;
-    for (int r = 0; r < MPM_MAX_BODIES; r++) {
-        const int b = ct->order[r];
-        if (ct->present & (1u << b)) out[k++] = ct->field[b];
-    }
-    return k;
-}
-
 mpm_status mpm_contact_prepare(mpm_ctx *ctx, mpm_sim *s, int dilate)
 {
     mpm_contact *ct = &s->ct;

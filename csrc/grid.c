@@ -200,6 +200,24 @@ void mpm_grid_activate(const mpm_grid *g, mpm_nodal *nf, const int64_t *ptiles, 
     for (int64_t k = 0; k < na; k++) tile_clear(g, nf, nf->active[k], 0);
 }
 
+/* The nodal fields of this step: g.all, or with multi-body contact one per
+ * body present, in the contact order (the bodies' fields are allocated by
+ * mpm_contact_prepare). */
+int mpm_grid_fields(const mpm_sim *s, mpm_nodal **out)
+{
+    const mpm_contact *ct = &s->ct;
+    if (!ct->multi) {
+        out[0] = (mpm_nodal *)&s->g.all;
+        return 1;
+    }
+    int k = 0;
+    for (int r = 0; r < MPM_MAX_BODIES; r++) {
+        const int b = ct->order[r];
+        if (ct->present & (1u << b)) out[k++] = ct->field[b];
+    }
+    return k;
+}
+
 /* Nodal velocity of node n (padded column i, row j) of field nf with the
  * boundary conditions; `regions` (a tile constant, so the compiler drops
  * the call where it is 0) applies the velocity regions of rmask. */
@@ -238,16 +256,15 @@ static void field_velocity(mpm_sim *s, mpm_nodal *nf)
 void mpm_grid_velocity(mpm_sim *s)
 {
     mpm_nodal *fl[MPM_MAX_BODIES];
-    const int nf = mpm_fields_in_use(s, fl);
+    const int nf = mpm_grid_fields(s, fl);
     for (int b = 0; b < nf; b++) field_velocity(s, fl[b]);
-    if (s->ct.multi) mpm_contact_correct(s, MPM_CONTACT_VELOCITY);
 }
 
 void mpm_grid_clear_momentum(mpm_sim *s)
 {
     const mpm_grid *g = &s->g;
     mpm_nodal *fl[MPM_MAX_BODIES];
-    const int nfl = mpm_fields_in_use(s, fl);
+    const int nfl = mpm_grid_fields(s, fl);
     for (int b = 0; b < nfl; b++) {
         mpm_nodal *nf = fl[b];
 #pragma omp parallel for schedule(static) num_threads(s->nthreads)
@@ -334,8 +351,6 @@ static void field_update(mpm_sim *s, mpm_nodal *nf)
 void mpm_grid_update(mpm_sim *s)
 {
     mpm_nodal *fl[MPM_MAX_BODIES];
-    const int nf = mpm_fields_in_use(s, fl);
+    const int nf = mpm_grid_fields(s, fl);
     for (int b = 0; b < nf; b++) field_update(s, fl[b]);
-    if (s->ct.multi) mpm_contact_correct(s, MPM_CONTACT_UPDATED);
-    if (s->n_vreg) mpm_vbc_reduce(s);
 }

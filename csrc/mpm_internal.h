@@ -362,10 +362,14 @@ void mpm_p2g_internal_force(mpm_sim *s);
 /* USF: gather the velocity gradient, update F and stress, scatter forces. */
 mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s);
 
-/* Grid update (grid.c). */
+/* Grid phases (grid.c).  The fields of this step: g.all, or one per body
+ * present, in rank order; returns the count, out holds up to
+ * MPM_MAX_BODIES pointers. */
+int mpm_grid_fields(const mpm_sim *s, mpm_nodal **out);
 /* Velocity from momentum with boundary conditions into vx, vy. */
 void mpm_grid_velocity(mpm_sim *s);
-/* Damping, momentum update, boundary conditions: w (new velocity), a. */
+/* Damping, momentum update, boundary conditions, velocity regions: w (new
+ * velocity), a. */
 void mpm_grid_update(mpm_sim *s);
 /* Zero the momentum of the active nodes (MUSL remaps it). */
 void mpm_grid_clear_momentum(mpm_sim *s);
@@ -379,9 +383,9 @@ unsigned mpm_vbc_tile_mask(const mpm_sim *s, int64_t i0, int64_t i1, int64_t j0,
  * owning component c, v_free = v0 + dt f / m with the undamped force f. */
 void mpm_vbc_apply(const mpm_sim *s, unsigned rmask, int64_t i, int64_t j, double m, double v0x,
                    double v0y, double fx, double fy, double *wx, double *wy, double *part);
-/* Sum the per-tile partial reactions of every field in use, in field and
+/* Sum the per-tile partial reactions of the nf fields fl, in field and
  * tile order, into vreg[r].reaction. */
-void mpm_vbc_reduce(mpm_sim *s);
+void mpm_vbc_reduce(mpm_sim *s, mpm_nodal *const *fl, int nf);
 /* Allocate the partial-reaction arrays of nf if regions exist. */
 mpm_status mpm_vbc_field_alloc(mpm_ctx *ctx, const mpm_sim *s, mpm_nodal *nf);
 
@@ -403,9 +407,6 @@ void mpm_contact_init(mpm_sim *s);
  * every body in the hierarchy, friction as its parent's, tan phi against
  * the parent). */
 void mpm_cutoff_apply(mpm_sim *s);
-/* The fields of this step: g.all, or one per body present, in rank order.
- * Returns the count; out holds up to MPM_MAX_BODIES pointers. */
-int mpm_fields_in_use(const mpm_sim *s, mpm_nodal **out);
 
 /* Grid to particle (g2p.c). */
 /* Particle velocity and position update (USL: and the stress update). */

@@ -44,63 +44,82 @@ static mpm_status step_size(mpm_ctx *ctx, mpm_sim *s)
     return MPM_OK;
 }
 
+/* The grid phases with what follows them on the grid: nodal velocities
+ * v_i = pi_i / m_i with the boundary conditions, then the contact
+ * correction of the body fields (seed Section 2.4); and the momentum update
+ * (Eq. 29) with the boundary conditions and velocity regions, then the
+ * contact correction of the updated velocities and the regions' reactions. */
+static void nodal_velocity(mpm_sim *s)
+{
+    mpm_grid_velocity(s);
+    if (s->ct.multi) mpm_contact_correct(s, MPM_CONTACT_VELOCITY);
+}
+
+static void nodal_update(mpm_sim *s)
+{
+    mpm_grid_update(s);
+    if (s->ct.multi) mpm_contact_correct(s, MPM_CONTACT_UPDATED);
+    if (s->n_vreg) {
+        mpm_nodal *fl[MPM_MAX_BODIES];
+        mpm_vbc_reduce(s, fl, mpm_grid_fields(s, fl));
+    }
+}
+
+/* One phase of the step: run it and charge its time to timer ph; a
+ * particle pass (PASS) returns the fault of its lowest failing particle. */
+#define PHASE(ph, call)     \
+    do {                    \
+        call;               \
+        lap(s, ph, &t);     \
+    } while (0)
+#define PASS(ph, call, what)                                           \
+    do {                                                               \
+        const mpm_fault f_ = call;                                     \
+        lap(s, ph, &t);                                                \
+        if (f_.p >= 0) return mpm_fault_status(ctx, s, f_, what);      \
+    } while (0)
+
+/* One time step in the order of the solver's scheme (seed Section 2.3;
+ * weights and gradients, Eqs. 15-18, come from mpm_step_prepare).  USF
+ * updates the stress with the velocities mapped at the start of the step,
+ * USL with the updated grid velocities, MUSL with velocities mapped again
+ * from the updated particles (Sulsky, Zhou & Schreyer 1995). */
 mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
 {
     MPM_TRY(step_size(ctx, s));
     MPM_TRY(mpm_step_prepare(ctx, s));
-    mpm_fault f;
     double t = mpm_wtime();
     switch (s->solver.scheme) {
     case MPM_USF:
-        /* P2G mass and momentum; nodal velocity; stress update with that
-         * velocity, then forces from the new stress; grid update; G2P. */
-        mpm_p2g_mass_momentum(s, 0);
-        lap(s, MPM_PH_P2G, &t);
-        mpm_grid_velocity(s);
-        lap(s, MPM_PH_GRID, &t);
-        f = mpm_p2g_usf_stress_force(s);
-        lap(s, MPM_PH_P2G, &t);
-        if (f.p >= 0) return mpm_fault_status(ctx, s, f, "the stress update");
-        mpm_grid_update(s);
-        lap(s, MPM_PH_GRID, &t);
-        f = mpm_g2p_update(s, 0);
-        lap(s, MPM_PH_G2P, &t);
-        if (f.p >= 0) return mpm_fault_status(ctx, s, f, "the particle update");
+        PHASE(MPM_PH_P2G, mpm_p2g_mass_momentum(s, 0));      /* m_i, pi_i (Eq. 28) */
+        PHASE(MPM_PH_GRID, nodal_velocity(s));                /* v_i, contact */
+        PASS(MPM_PH_P2G, mpm_p2g_usf_stress_force(s),         /* F, sigma (Eqs. 20-27); */
+             "the stress update");                            /* f_i (Eq. 14) */
+        PHASE(MPM_PH_GRID, nodal_update(s));                  /* pi_i^k+1 (Eq. 29), contact */
+        PASS(MPM_PH_G2P, mpm_g2p_update(s, 0), "the particle update"); /* x_p, v_p (Eq. 30) */
         break;
     case MPM_USL:
-        mpm_p2g_mass_momentum(s, 1);
-        lap(s, MPM_PH_P2G, &t);
-        mpm_grid_update(s);
-        lap(s, MPM_PH_GRID, &t);
-        f = mpm_g2p_update(s, 1);
-        lap(s, MPM_PH_G2P, &t);
-        if (f.p >= 0) return mpm_fault_status(ctx, s, f, "the particle and stress update");
+        PHASE(MPM_PH_P2G, mpm_p2g_mass_momentum(s, 1));      /* m_i, pi_i, f_i (28, 14) */
+        PHASE(MPM_PH_GRID, nodal_update(s));                  /* Eq. 29, contact */
+        PASS(MPM_PH_G2P, mpm_g2p_update(s, 1),                /* Eq. 30; F, sigma */
+             "the particle and stress update");               /* (Eqs. 20-27) */
         break;
     case MPM_MUSL:
     default:
-        /* As USL, but the velocity gradient comes from nodal velocities
-         * mapped again from the updated particle velocities (Sulsky 1995). */
-        mpm_p2g_mass_momentum(s, 1);
-        lap(s, MPM_PH_P2G, &t);
-        mpm_grid_update(s);
-        lap(s, MPM_PH_GRID, &t);
-        f = mpm_g2p_update(s, 0);
-        lap(s, MPM_PH_G2P, &t);
-        if (f.p >= 0) return mpm_fault_status(ctx, s, f, "the particle update");
-        mpm_grid_clear_momentum(s);
-        mpm_p2g_momentum(s);
-        lap(s, MPM_PH_P2G, &t);
-        mpm_grid_velocity(s);
-        lap(s, MPM_PH_GRID, &t);
-        f = mpm_g2p_stress(s);
-        lap(s, MPM_PH_G2P, &t);
-        if (f.p >= 0) return mpm_fault_status(ctx, s, f, "the stress update");
+        PHASE(MPM_PH_P2G, mpm_p2g_mass_momentum(s, 1));      /* m_i, pi_i, f_i (28, 14) */
+        PHASE(MPM_PH_GRID, nodal_update(s));                  /* Eq. 29, contact */
+        PASS(MPM_PH_G2P, mpm_g2p_update(s, 0), "the particle update"); /* Eq. 30 */
+        PHASE(MPM_PH_P2G, (mpm_grid_clear_momentum(s), mpm_p2g_momentum(s))); /* pi_i again */
+        PHASE(MPM_PH_GRID, nodal_velocity(s));                /* v_i, contact */
+        PASS(MPM_PH_G2P, mpm_g2p_stress(s), "the stress update"); /* F, sigma (Eqs. 20-27) */
         break;
     }
     if (s->cut_pending) mpm_cutoff_apply(s);
     s->timing.steps++;
     return MPM_OK;
 }
+#undef PHASE
+#undef PASS
 
 mpm_status mpm_sim_map(mpm_ctx *ctx, mpm_sim *s)
 {

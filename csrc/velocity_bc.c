@@ -181,12 +181,10 @@ void mpm_vbc_apply(const mpm_sim *s, unsigned rmask, int64_t i, int64_t j, doubl
     }
 }
 
-void mpm_vbc_reduce(mpm_sim *s)
+void mpm_vbc_reduce(mpm_sim *s, mpm_nodal *const *fl, int nf)
 {
     double R[NPART];
     for (int c = 0; c < NPART; c++) R[c] = 0.0;
-    mpm_nodal *fl[MPM_MAX_BODIES];
-    const int nf = mpm_fields_in_use(s, fl);
     for (int b = 0; b < nf; b++) {
         const mpm_nodal *f = fl[b];
         for (int64_t k = 0; k < f->n_active; k++) {
