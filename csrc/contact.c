@@ -7,6 +7,7 @@
  * reach, and the correction visits only the tiles where two or more body
  * fields are active, and there only the bodies present in that tile. */
 #include "contact.h"
+#include "materials.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -576,9 +577,10 @@ void mpm_contact_init(mpm_sim *s)
 
 /* The body that cut-off points of body b join: created on first use as the
  * free id ranked after every body in use, with b's friction against the
- * others and tan(phi) against b itself (loose sand on the dense sand it
- * came from).  Returns b itself if all ids are taken. */
-static int cut_body(mpm_sim *s, int b, double phi_deg)
+ * others and mu_parent (the material's tan phi) against b itself (loose
+ * sand on the dense sand it came from).  Returns b itself if all ids are
+ * taken. */
+static int cut_body(mpm_sim *s, int b, double mu_parent)
 {
     mpm_contact *ct = &s->ct;
     if (ct->cut_of[b] >= 0) return ct->cut_of[b];
@@ -597,7 +599,7 @@ static int cut_body(mpm_sim *s, int b, double phi_deg)
         if (!(used & (1u << ct->order[r]))) id = ct->order[r];
     if (id < 0) return b;
     for (int k = 0; k < MPM_MAX_BODIES; k++) ct->mu[id][k] = ct->mu[k][id] = ct->mu[b][k];
-    ct->mu[id][b] = ct->mu[b][id] = tan(phi_deg * 3.14159265358979323846 / 180.0);
+    ct->mu[id][b] = ct->mu[b][id] = mu_parent;
     ct->mu[id][id] = ct->mu[b][b];
     ct->cut_of[b] = id;
     ct->cut_of[id] = id; /* its own points never move again */
@@ -610,13 +612,12 @@ void mpm_cutoff_apply(mpm_sim *s)
     const int64_t n = P->n;
     /* serial, in particle order: deterministic */
     for (int64_t p = 0; p < n; p++) {
-        if (P->state[2 * n + p] != 1.0) continue;
         const mpm_material *m = &s->mat[P->material[p]];
-        if (m->J_cut <= 0.0) continue;
+        if (!mpm_material_cutoff_pending(m, P->state + p, n)) continue;
         /* body ids are checked only with contact; others stay where they are */
         if (P->body[p] >= 0 && P->body[p] < MPM_MAX_BODIES)
-            P->body[p] = cut_body(s, P->body[p], m->prm[3]);
-        P->state[2 * n + p] = 2.0;
+            P->body[p] = cut_body(s, P->body[p], mpm_material_cut_friction(m));
+        mpm_material_cutoff_moved(P->state + p, n);
         s->ct.n_cut++;
     }
     s->cut_pending = 0;

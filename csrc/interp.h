@@ -7,12 +7,6 @@
 
 #include <math.h>
 
-#if defined(__GNUC__)
-#define MPM_INLINE static inline __attribute__((always_inline))
-#else
-#define MPM_INLINE static inline
-#endif
-
 /* Bilinear hats of the cell holding (x, y), scaled by wt, as one 2 x 2
  * tensor-product block: lower-left node, and Sx[2], Sy[2] with the weight
  * in the y factors (the gradients are constants, MPM_TP_BLOCK).  Returns 1

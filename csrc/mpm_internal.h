@@ -11,6 +11,15 @@
 #include <omp.h>
 #endif
 
+/* Forced inline for the kernels of the particle loops (left to itself gcc
+ * moves the material dispatch, elastic included, out of the loops once the
+ * Mohr-Coulomb return is inlined into it). */
+#if defined(__GNUC__)
+#define MPM_INLINE static inline __attribute__((always_inline))
+#else
+#define MPM_INLINE static inline
+#endif
+
 /* Ghost node layers around the box on every side: stencils of particles near
  * a side may reach past it (uGIMP, deformed Gauss domains). */
 #define MPM_PAD 2
