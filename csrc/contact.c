@@ -737,10 +737,10 @@ mpm_status mpm_sim_contact_body_normal(mpm_ctx *ctx, mpm_sim *s, int body, doubl
     return MPM_OK;
 }
 
-mpm_status mpm_sim_contact_stats(const mpm_sim *s, uint32_t *present, int64_t *interface_nodes,
-                                 int64_t *corrected_nodes)
+mpm_status mpm_sim_contact_stats(mpm_ctx *ctx, const mpm_sim *s, uint32_t *present,
+                                 int64_t *interface_nodes, int64_t *corrected_nodes)
 {
-    if (!s) return MPM_EINVAL;
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
     if (present) *present = s->ct.present;
     if (interface_nodes) *interface_nodes = s->ct.n_iface;
     if (corrected_nodes) *corrected_nodes = s->ct.n_corrected;

@@ -194,10 +194,10 @@ void mpm_sim_free(mpm_sim *sim);
 
 /* Replace the solver settings between runs (dt, damping, scheme, ...). */
 mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *sim, const mpm_solver_spec *solver);
-mpm_status mpm_sim_get_solver(const mpm_sim *sim, mpm_solver_spec *out);
+mpm_status mpm_sim_get_solver(mpm_ctx *ctx, const mpm_sim *sim, mpm_solver_spec *out);
 /* The time step of the last step taken (the automatic one with courant > 0) [s]. */
 double mpm_sim_last_dt(const mpm_sim *sim);
-mpm_status mpm_sim_get_grid(const mpm_sim *sim, mpm_grid_spec *out);
+mpm_status mpm_sim_get_grid(mpm_ctx *ctx, const mpm_sim *sim, mpm_grid_spec *out);
 
 /* Add a material of kind `kind` with n_params parameters; its id is written to *id.
  * @return MPM_OK, MPM_EINVAL (unknown kind, wrong count, parameter out of range). */
@@ -207,7 +207,7 @@ int mpm_sim_material_count(const mpm_sim *sim);
 
 /* Borrow a particle field: *ptr points at component 0, component c of
  * particle p is at ptr[c * stride + p].  Valid until mpm_sim_free. */
-mpm_status mpm_sim_field(mpm_sim *sim, int field, void **ptr, int64_t *ncomp,
+mpm_status mpm_sim_field(mpm_ctx *ctx, mpm_sim *sim, int field, void **ptr, int64_t *ncomp,
                          int64_t *stride, int *dtype);
 int64_t mpm_sim_particle_count(const mpm_sim *sim);
 int mpm_sim_state_count(const mpm_sim *sim);
@@ -220,7 +220,7 @@ void mpm_sim_set_time(mpm_sim *sim, double time, int64_t step);
  * with nxn = nx + 1 (+ padding, see *pad: node i of the box is column i + pad).
  * Values are those of the last step or mpm_sim_map; nodes outside the
  * particles' reach are zero. */
-mpm_status mpm_sim_grid_field(mpm_sim *sim, int field, double **ptr, int64_t *ncomp,
+mpm_status mpm_sim_grid_field(mpm_ctx *ctx, mpm_sim *sim, int field, double **ptr, int64_t *ncomp,
                               int64_t *stride, int64_t *nxn, int64_t *nyn, int64_t *pad);
 
 /* Check the particle data (positive mass and volume, valid material ids,
@@ -350,12 +350,12 @@ mpm_status mpm_sim_contact_body_normal(mpm_ctx *ctx, mpm_sim *sim, int body, dou
 /* Bodies present at the last step (bit b set for body b) and the number of
  * nodes where contact was tested and where it corrected a velocity in the
  * last step (both stages summed). */
-mpm_status mpm_sim_contact_stats(const mpm_sim *sim, uint32_t *present, int64_t *interface_nodes,
+mpm_status mpm_sim_contact_stats(mpm_ctx *ctx, const mpm_sim *sim, uint32_t *present, int64_t *interface_nodes,
                                  int64_t *corrected_nodes);
 /* As mpm_sim_grid_field for the field of one body (contact scenes); body = -1
  * is the whole scene.  Bodies without a field give zeros.
  * @return MPM_OK, MPM_EINVAL (bad field or body), MPM_ENOMEM. */
-mpm_status mpm_sim_body_grid_field(mpm_sim *sim, int body, int field, double **ptr,
+mpm_status mpm_sim_body_grid_field(mpm_ctx *ctx, mpm_sim *sim, int body, int field, double **ptr,
                                    int64_t *ncomp, int64_t *stride, int64_t *nxn, int64_t *nyn,
                                    int64_t *pad);
 

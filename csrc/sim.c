@@ -160,16 +160,16 @@ mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *s, const mpm_solver_spec *s
     return MPM_OK;
 }
 
-mpm_status mpm_sim_get_solver(const mpm_sim *s, mpm_solver_spec *out)
+mpm_status mpm_sim_get_solver(mpm_ctx *ctx, const mpm_sim *s, mpm_solver_spec *out)
 {
-    if (!s || !out) return MPM_EINVAL;
+    MPM_CHECK(ctx, s != NULL && out != NULL, MPM_EINVAL, "simulation or output is NULL");
     *out = s->solver;
     return MPM_OK;
 }
 
-mpm_status mpm_sim_get_grid(const mpm_sim *s, mpm_grid_spec *out)
+mpm_status mpm_sim_get_grid(mpm_ctx *ctx, const mpm_sim *s, mpm_grid_spec *out)
 {
-    if (!s || !out) return MPM_EINVAL;
+    MPM_CHECK(ctx, s != NULL && out != NULL, MPM_EINVAL, "simulation or output is NULL");
     *out = s->gspec;
     return MPM_OK;
 }
@@ -200,11 +200,13 @@ mpm_status mpm_sim_add_material(mpm_ctx *ctx, mpm_sim *s, int kind, const double
 
 int mpm_sim_material_count(const mpm_sim *s) { return s ? s->nmat : 0; }
 
-mpm_status mpm_sim_field(mpm_sim *s, int field, void **ptr, int64_t *ncomp, int64_t *stride,
-                         int *dtype)
+mpm_status mpm_sim_field(mpm_ctx *ctx, mpm_sim *s, int field, void **ptr, int64_t *ncomp,
+                         int64_t *stride, int *dtype)
 {
-    if (!s) return MPM_EINVAL;
-    return mpm_particles_field(&s->p, field, ptr, ncomp, stride, dtype);
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    MPM_CHECK(ctx, mpm_particles_field(&s->p, field, ptr, ncomp, stride, dtype) == MPM_OK,
+              MPM_EINVAL, "unknown particle field %d", field);
+    return MPM_OK;
 }
 
 int64_t mpm_sim_particle_count(const mpm_sim *s) { return s ? s->p.n : 0; }
@@ -231,13 +233,17 @@ static double nodal_value(const mpm_grid *g, const mpm_nodal *nf, int field, int
     }
 }
 
-mpm_status mpm_sim_body_grid_field(mpm_sim *s, int body, int field, double **ptr,
-                                   int64_t *ncomp, int64_t *stride, int64_t *nxn, int64_t *nyn,
-                                   int64_t *pad)
+mpm_status mpm_sim_body_grid_field(mpm_ctx *ctx, mpm_sim *s, int body, int field,
+                                   double **ptr, int64_t *ncomp, int64_t *stride, int64_t *nxn,
+                                   int64_t *nyn, int64_t *pad)
 {
-    if (!s || body < -1 || body >= MPM_MAX_BODIES) return MPM_EINVAL;
-    if (field < MPM_GRID_MASS || field > MPM_GRID_FINT) return MPM_EINVAL;
-    if (body >= 0 && field == MPM_GRID_FINT) return MPM_EINVAL; /* whole scene only */
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    MPM_CHECK(ctx, body >= -1 && body < MPM_MAX_BODIES, MPM_EINVAL,
+              "body = %d: must be -1 (the whole scene) or 0 .. %d", body, MPM_MAX_BODIES - 1);
+    MPM_CHECK(ctx, field >= MPM_GRID_MASS && field <= MPM_GRID_FINT, MPM_EINVAL,
+              "unknown grid field %d", field);
+    MPM_CHECK(ctx, body < 0 || field != MPM_GRID_FINT, MPM_EINVAL,
+              "the internal force is kept for the whole scene only (body = %d)", body);
     mpm_grid *g = &s->g;
     const int nc = field == MPM_GRID_MASS ? 1 : 2;
     const int slot = field == MPM_GRID_MASS ? 0 : field == MPM_GRID_MOMENTUM ? 1 : field == MPM_GRID_FORCE ? 3 : 5;
@@ -247,7 +253,9 @@ mpm_status mpm_sim_body_grid_field(mpm_sim *s, int body, int field, double **ptr
     const int64_t N = g->nnodes;
     if (!g->diag) {
         g->diag = malloc(7 * (size_t)N * sizeof(double));
-        if (!g->diag) return MPM_ENOMEM;
+        if (!g->diag)
+            return MPM_FAIL(ctx, MPM_ENOMEM, -1, -1,
+                            "cannot allocate the grid field copy (%lld nodes)", (long long)N);
     }
     double *dst = g->diag + (size_t)slot * (size_t)N;
     const mpm_contact *ct = &s->ct;
@@ -284,10 +292,11 @@ mpm_status mpm_sim_body_grid_field(mpm_sim *s, int body, int field, double **ptr
     return MPM_OK;
 }
 
-mpm_status mpm_sim_grid_field(mpm_sim *s, int field, double **ptr, int64_t *ncomp,
-                              int64_t *stride, int64_t *nxn, int64_t *nyn, int64_t *pad)
+mpm_status mpm_sim_grid_field(mpm_ctx *ctx, mpm_sim *s, int field, double **ptr,
+                              int64_t *ncomp, int64_t *stride, int64_t *nxn, int64_t *nyn,
+                              int64_t *pad)
 {
-    return mpm_sim_body_grid_field(s, -1, field, ptr, ncomp, stride, nxn, nyn, pad);
+    return mpm_sim_body_grid_field(ctx, s, -1, field, ptr, ncomp, stride, nxn, nyn, pad);
 }
 
 mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *s)

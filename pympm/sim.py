@@ -388,7 +388,7 @@ class Simulation:
         (of those, where a velocity was corrected)."""
         present = ffi.new("uint32_t *")
         ni, nc = ffi.new("int64_t *"), ffi.new("int64_t *")
-        _check(lib.mpm_sim_contact_stats(self._ptr, present, ni, nc), self._ctx)
+        _check(lib.mpm_sim_contact_stats(self._ctx, self._ptr, present, ni, nc), self._ctx)
         return {"bodies": [b for b in range(MAX_BODIES) if int(present[0]) >> b & 1],
                 "interface_nodes": int(ni[0]), "corrected_nodes": int(nc[0])}
 
@@ -408,7 +408,7 @@ class Simulation:
             raise InvalidInputError(f"field: unknown particle field {name!r}") from None
         ptr = ffi.new("void **")
         ncomp, stride, dtype = ffi.new("int64_t *"), ffi.new("int64_t *"), ffi.new("int *")
-        _check(lib.mpm_sim_field(self._ptr, fid, ptr, ncomp, stride, dtype), self._ctx)
+        _check(lib.mpm_sim_field(self._ctx, self._ptr, fid, ptr, ncomp, stride, dtype), self._ctx)
         typestr, size = TYPESTR[dtype[0]]
         readonly = ro if writeable is None else not writeable
         return make_view(self, ptr[0], (ncomp[0], self.n), (stride[0] * size, size),
@@ -441,14 +441,14 @@ class Simulation:
         return snap
 
     def grid_field(self, name, body=None):
-        """Nodal field of the last step or :meth:`map`, a read-only view (ncomp, nyn, nxn).
+        """Nodal field of the last step or :meth:`map`, an array (ncomp, nyn, nxn).
 
         ``name`` is "mass" [kg/m], "momentum" [kg/s], "force" or "fint" [N/m]
         ("fint" only from :meth:`map`, whole scene only).  ``body``: the
         field of one body of a contact scene; by default the whole scene
         (the sum over the bodies).  Node (i, j) of the box is at column
         i + pad, row j + pad; see :meth:`grid_nodes` for the coordinates.
-        The view is refreshed by the next call.
+        The array is a copy: it keeps its values after later calls and steps.
         """
         if name not in GRID_FIELDS:
             raise InvalidInputError(f"name: unknown grid field {name!r} "
@@ -459,11 +459,12 @@ class Simulation:
                                     + (" ('fint' is whole-scene only)" if name == "fint" else ""))
         ptr = ffi.new("double **")
         vals = [ffi.new("int64_t *") for _ in range(5)]
-        _check(lib.mpm_sim_body_grid_field(self._ptr, b, GRID_FIELDS[name], ptr, *vals),
+        _check(lib.mpm_sim_body_grid_field(self._ctx, self._ptr, b, GRID_FIELDS[name], ptr, *vals),
                self._ctx)
         ncomp, stride, nxn, nyn, _pad = (int(v[0]) for v in vals)
-        return make_view(self, ptr[0], (ncomp, nyn, nxn), (stride * 8, nxn * 8, 8), "<f8",
-                         readonly=True)
+        # the C core fills one scratch buffer per field: copy it
+        return np.array(make_view(self, ptr[0], (ncomp, nyn, nxn), (stride * 8, nxn * 8, 8),
+                                  "<f8", readonly=True))
 
     def grid_nodes(self):
         """Node coordinates of the grid fields, padding included.
@@ -476,7 +477,7 @@ class Simulation:
         """
         ptr = ffi.new("double **")
         vals = [ffi.new("int64_t *") for _ in range(5)]
-        _check(lib.mpm_sim_grid_field(self._ptr, lib.MPM_GRID_MASS, ptr, *vals), self._ctx)
+        _check(lib.mpm_sim_grid_field(self._ctx, self._ptr, lib.MPM_GRID_MASS, ptr, *vals), self._ctx)
         _, _, nxn, nyn, pad = (int(v[0]) for v in vals)
         g = self.grid
         x = g.origin[0] + (np.arange(nxn) - pad) * g.h
@@ -511,14 +512,14 @@ class Simulation:
     def grid(self):
         """The Grid (as the C core holds it)."""
         s = ffi.new("mpm_grid_spec *")
-        _check(lib.mpm_sim_get_grid(self._ptr, s), self._ctx)
+        _check(lib.mpm_sim_get_grid(self._ctx, self._ptr, s), self._ctx)
         return Grid.from_spec(s)
 
     @property
     def solver(self):
         """Solver settings as a dict (interp, scheme, dt, pic, gravity, damping, mass_tol, threads)."""
         s = ffi.new("mpm_solver_spec *")
-        _check(lib.mpm_sim_get_solver(self._ptr, s), self._ctx)
+        _check(lib.mpm_sim_get_solver(self._ctx, self._ptr, s), self._ctx)
         return _solver_dict(s)
 
     def set_solver(self, **changes):

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import pympm
+from pympm import geometry
 from pympm_testutil import block_scene
 
 F64 = ["pos", "vel", "mass", "vol0", "half0", "F", "stress", "state"]
@@ -72,7 +73,7 @@ def test_read_only_fields(sim):
         assert getattr(sim, name).flags.writeable
 
 
-def test_grid_field_views(sim):
+def test_grid_fields(sim):
     sim.map()
     m = sim.grid_field("mass")
     x, y = sim.grid_nodes()
@@ -80,7 +81,6 @@ def test_grid_field_views(sim):
     np.testing.assert_allclose(m.sum(), sim.mass.sum(), rtol=1e-12)
     for name in ("momentum", "force", "fint"):
         assert sim.grid_field(name).shape == (2, len(y), len(x))
-    assert not m.flags.writeable
     # box nodes lie on the grid lines
     g = sim.grid
     assert np.any(np.isclose(x, g.origin[0])) and np.any(np.isclose(x, g.extent[1]))
@@ -90,6 +90,26 @@ def test_grid_field_views(sim):
                                / sim.mass.sum(), rtol=1e-10)
     with pytest.raises(pympm.InvalidInputError, match="velocity"):
         sim.grid_field("velocity")
+
+
+def test_grid_field_stays_valid():
+    """A field keeps its values after the next call, of another body or
+    field, and after further steps."""
+    sc = pympm.Scene(pympm.Grid(h=0.1, nx=12, ny=12), dt=1e-4, gravity=(0, -9.81),
+                     contact=pympm.Contact())
+    mat = pympm.Elastic(1e6, 0.3, 1000)
+    sc.add_particles(geometry.rectangle(0.2, 0.2, 0.6, 0.4, h=0.1), mat, body=0)
+    sc.add_particles(geometry.rectangle(0.2, 0.4, 0.6, 0.6, h=0.1), mat, body=1)
+    sim = sc.build()
+    sim.run(2)
+    m0 = sim.grid_field("mass", body=0)
+    kept = m0.copy()
+    m1 = sim.grid_field("mass", body=1)
+    sim.grid_field("momentum", body=1)
+    sim.run(3)
+    sim.grid_field("mass")
+    np.testing.assert_array_equal(m0, kept)
+    assert not np.array_equal(m0, m1)
 
 
 def test_snapshot_is_a_copy(sim):

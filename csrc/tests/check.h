@@ -51,10 +51,10 @@ static inline mpm_sim *make_block(mpm_ctx *ctx, const mpm_grid_spec *g, const mp
     double *pos, *mass, *vol, *half;
     int64_t nc, st;
     int dt;
-    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
     const double d = g->h / ppc;
     int64_t p = 0;
     for (int j = 0; j < cy * ppc; j++)

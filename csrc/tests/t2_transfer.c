@@ -14,9 +14,9 @@ static void translation(mpm_ctx *ctx, int interp, int gauss_n, int scheme, doubl
     double *vel, *pos, *sig;
     int64_t nc, st, n = mpm_sim_particle_count(s);
     int dt;
-    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
     double *x0 = malloc(2 * (size_t)n * sizeof(double));
     memcpy(x0, pos, 2 * (size_t)n * sizeof(double));
     for (int64_t p = 0; p < n; p++) {
@@ -51,10 +51,10 @@ static int run_block(mpm_ctx *ctx, int interp, int q, int scheme, int threads, d
     double *vel, *pos, *sig, *F;
     int64_t nc, st, n = mpm_sim_particle_count(s);
     int dt;
-    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
     for (int64_t p = 0; p < n; p++) vel[p] = 0.3 * sin(7.0 * pos[n + p]);
     mpm_run_spec r = {300, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
     mpm_status rs = mpm_sim_run(ctx, s, &r, NULL);
@@ -102,8 +102,8 @@ static void errors(mpm_ctx *ctx)
     double *vel, *pos;
     int64_t nc, st, n = mpm_sim_particle_count(s);
     int dt;
-    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
     pos[3] = 0.0045; /* particle 3, alone near the left side, leaves in step 5 */
     pos[n + 3] = 0.75;
     vel[3] = -1.0;
@@ -117,7 +117,7 @@ static void errors(mpm_ctx *ctx)
     mpm_sim_free(s);
     s = make_block(ctx, &g, &v, 0.2, 0.2, 2, 2, 2, 1000.0, 1e6, 0.3);
     double *sig;
-    mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
     sig[5] = NAN;
     CHECK(mpm_sim_run(ctx, s, &r, &done) == MPM_ENONFINITE, "NaN stress not reported");
     mpm_sim_free(s);

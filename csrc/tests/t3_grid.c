@@ -26,7 +26,7 @@ int main(void)
            (long long)((g.nx + 1 + 2 * pad0) * (g.ny + 1 + 2 * pad0)));
     double *m;
     int64_t nc, st, nxn, nyn, pad;
-    CHECK_OK(ctx, mpm_sim_grid_field(s, MPM_GRID_MASS, &m, &nc, &st, &nxn, &nyn, &pad));
+    CHECK_OK(ctx, mpm_sim_grid_field(ctx, s, MPM_GRID_MASS, &m, &nc, &st, &nxn, &nyn, &pad));
     double far = 0.0, total = 0.0;
     for (int64_t j = 0; j < nyn; j++)
         for (int64_t i = 0; i < nxn; i++) {
@@ -43,7 +43,7 @@ int main(void)
     s = make_block(ctx, &g2, &v, 1.0, 4.0, 5, 5, 2, 1000.0, 1e6, 0.3);
     r.n_steps = 8000; /* 0.8 s: falls about 3.1 m */
     CHECK_OK(ctx, mpm_sim_run(ctx, s, &r, NULL));
-    CHECK_OK(ctx, mpm_sim_grid_field(s, MPM_GRID_MASS, &m, &nc, &st, &nxn, &nyn, &pad));
+    CHECK_OK(ctx, mpm_sim_grid_field(ctx, s, MPM_GRID_MASS, &m, &nc, &st, &nxn, &nyn, &pad));
     far = 0.0;
     for (int64_t j = 0; j < nyn; j++)
         for (int64_t i = 0; i < nxn; i++)

@@ -11,7 +11,7 @@ static double total_mass(mpm_sim *s)
     double *mass;
     int64_t nc, st;
     int dt;
-    mpm_sim_field(s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
     double m = 0.0;
     for (int64_t p = 0; p < mpm_sim_particle_count(s); p++) m += mass[p];
     return m;
@@ -33,8 +33,8 @@ static void driven(mpm_ctx *ctx, int interp)
     double *pos, *vel;
     int64_t nc, st;
     int dt;
-    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+    mpm_sim_field(ctx, s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
     double *x0 = malloc(2 * (size_t)n * sizeof(double));
     memcpy(x0, pos, 2 * (size_t)n * sizeof(double));
     const double box[4] = {0.5, 2.5, 0.5, 2.5};
@@ -146,11 +146,11 @@ static void determinism(mpm_ctx *ctx)
         double *f;
         int64_t nc, st;
         int dt;
-        mpm_sim_field(s, MPM_FIELD_POS, (void **)&f, &nc, &st, &dt);
+        mpm_sim_field(ctx, s, MPM_FIELD_POS, (void **)&f, &nc, &st, &dt);
         memcpy(state[t], f, 2 * (size_t)n * sizeof(double));
-        mpm_sim_field(s, MPM_FIELD_VEL, (void **)&f, &nc, &st, &dt);
+        mpm_sim_field(ctx, s, MPM_FIELD_VEL, (void **)&f, &nc, &st, &dt);
         memcpy(state[t] + 2 * n, f, 2 * (size_t)n * sizeof(double));
-        mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&f, &nc, &st, &dt);
+        mpm_sim_field(ctx, s, MPM_FIELD_STRESS, (void **)&f, &nc, &st, &dt);
         memcpy(state[t] + 4 * n, f, 4 * (size_t)n * sizeof(double));
         mpm_sim_free(s);
     }
