@@ -142,7 +142,7 @@ typedef struct {
     mpm_callback callback;  /* may be NULL */
     void *user;             /* passed to callback */
     double stop_ratio;      /* > 0: stop early once kinetic < stop_ratio * strain energy (quasi-static) */
-    double max_energy_growth; /* > 0: MPM_EUNSTABLE once total energy exceeds this factor times its largest earlier value plus work of gravity; 0 = off */
+    double max_energy_growth; /* > 0: MPM_EUNSTABLE once kinetic + strain energy exceeds this factor times its value at the start of the run plus the work gravity has done since; 0 = off */
     double t_end;           /* > 0: stop at this time [s] (the last step is shortened to end on it); 0 = off */
     int64_t check_every;    /* > 0: test stop_ratio and max_energy_growth every this many steps
                              * instead of every `every` (a callback may need to see every step) */

@@ -73,11 +73,14 @@ typedef struct {
     double *f;                 /* 2 per node: total force */
     double *v;                 /* 2 per node: velocity used for the velocity gradient */
     double *aw;                /* 4 per node: acceleration (with boundary reaction), updated velocity */
-    double *cs;                /* bodies only (else NULL), MPM_NCS per node: [0, 1] sum m_p dN_ip/dx,
-                                * /dy (out of the body: York normals); [2, 3, 4] sum N m_p
-                                * sigma_p xx, yy, xy (nodal stress times mass); [5, 6] sum
-                                * N m_p x_p, y_p (the body's mass centroid at the node, for
-                                * the gap test); [7] unused */
+    double *cs;                /* bodies only (else NULL), MPM_NCS per node: [0, 1] sum m_p
+                                * dN_ip/dx, /dy (York gradient), replaced by the colour
+                                * gradient on contact nodes with colour normals; [2, 3, 4]
+                                * sum N m_p sigma_p xx, yy, xy (nodal stress times mass);
+                                * [5, 6] sum N m_p x_p, y_p (the body's mass centroid, for
+                                * the displacement test), replaced by the domain extents
+                                * lo, hi along the normal with domain detection; [7] unused
+                                * (contact.c) */
     unsigned char *tile_on;    /* node tile is active in the current step */
     int64_t *active, n_active; /* active node tiles */
     int64_t *prev, n_prev;     /* active node tiles of the previous step */
@@ -363,8 +366,8 @@ enum { MPM_PH_BIN, MPM_PH_STENCIL, MPM_PH_P2G, MPM_PH_GRID, MPM_PH_G2P, MPM_PH_O
 mpm_status mpm_fault_status(mpm_ctx *ctx, const mpm_sim *s, mpm_fault f, const char *phase);
 
 /* Transfers (p2g.c).  `with_force`: also scatter internal and external
- * forces from the current stresses.  `fint_only`: scatter internal forces
- * into fix/fiy (diagnostics). */
+ * forces from the current stresses.  mpm_p2g_internal_force scatters the
+ * internal force alone into g.fi (diagnostics, mpm_sim_map). */
 void mpm_p2g_mass_momentum(mpm_sim *s, int with_force);
 void mpm_p2g_momentum(mpm_sim *s);
 void mpm_p2g_internal_force(mpm_sim *s);

@@ -693,7 +693,9 @@ class Simulation:
         stop_ratio : float, default 0
             > 0: stop once kinetic < stop_ratio * strain energy.
         max_energy_growth : float, default 0
-            > 0: raise UnstableError when the energy grows past this factor.
+            > 0: raise UnstableError when kinetic + strain energy exceeds this
+            factor times its value at the start of the run plus the work
+            gravity has done since.
         output : str or path-like, optional
             HDF5 file (plus ``.xdmf`` sidecar): the initial state, every
             ``every`` steps, and the final state (also after a failure).
