@@ -10,7 +10,7 @@ beside it, and the load average in each record.
 
 Every timing records the wall clock and the process CPU time.  On one
 thread the CPU time is the time the step actually had a core: under load
-the wall clock of one run swings by 30 % and more (docs/DEVELOPMENT.md),
+the wall clock of one run swings by 30 % and more (docs/MEASUREMENTS.md),
 the CPU time by a few per cent, so the one-thread figures (the cost model,
 the log-log slopes at one thread and the savings ratios) use CPU time,
 with the wall-clock figure beside them.  Two threads are measured by the

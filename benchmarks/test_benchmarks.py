@@ -78,7 +78,7 @@ def test_disks_in_the_sweep():
 
 def test_disks_blow_up_is_a_failure_not_a_result():
     # the paper's velocity test alone at h = 0.025 with uGIMP: a particle
-    # leaves the grid at t = 2.2 s (docs/DEVELOPMENT.md, Contact)
+    # leaves the grid at t = 2.2 s (docs/MEASUREMENTS.md, Contact)
     r = accuracy.run_one("disks", 0.025, 2, "ugimp", "usf", 0.0, "velocity")
     assert r["error"] is None and r["failure"].split(":")[0] in stability.UNSTABLE_NAMES
     assert 1000 < r["steps"] < 3500
