@@ -15,21 +15,25 @@ __all__ = ["Material", "Elastic", "MohrCoulomb", "register", "REGISTRY", "from_d
 
 @dataclass(frozen=True)
 class Kind:
-    """Registry entry: C enum value, parameter names sent to C, Python class."""
+    """Registry entry: C enum value, parameter names sent to C, Python class,
+    and the names of the state variables (the output's field names)."""
     name: str
     c_kind: int
     param_names: tuple
     cls: type
     n_state: int = 0
+    state_names: tuple = ()
 
 
 REGISTRY = {}
 
 
-def register(name, c_kind, param_names, n_state=0):
-    """Class decorator: register a material class under ``name``."""
+def register(name, c_kind, param_names, n_state=0, state_names=()):
+    """Class decorator: register a material class under ``name``; ``state_names``
+    names its ``n_state`` state variables in order."""
     def deco(cls):
-        REGISTRY[name] = Kind(name, int(c_kind), tuple(param_names), cls, int(n_state))
+        REGISTRY[name] = Kind(name, int(c_kind), tuple(param_names), cls, int(n_state),
+                              tuple(state_names))
         cls.kind = name
         return cls
     return deco
@@ -92,7 +96,8 @@ class Elastic(Material):
 
 
 @register("mohr-coulomb", lib.MPM_MAT_MOHR_COULOMB, ("E", "nu", "c", "phi", "psi", "e0", "e_max"),
-          n_state=3)
+          n_state=3, state_names=("plastic_strain", "plastic_volumetric_strain",
+                                  "dilation_cutoff"))
 class MohrCoulomb(Elastic):
     """Mohr-Coulomb plasticity with linear isotropic elasticity (plane strain).
 

@@ -29,12 +29,12 @@ def test_run_file_layout(sim, tmp_path):
         assert g.attrs["step"] == 20 and g.attrs["time"] == pytest.approx(2e-3)
         for name, nc in FIELDS.items():
             ds = g["particles"][name]
-            assert ds.shape == (nc, sim.n) and ds.compression == "gzip"
+            assert ds.shape == (sim.n, nc) and ds.compression == "gzip"
         assert "state" not in g["particles"]  # n_state = 0
     snaps = pio.read(path)
     assert [s["step"] for s in snaps] == [0, 10, 20, 30]
-    np.testing.assert_array_equal(snaps[-1]["pos"], sim.pos)
-    np.testing.assert_array_equal(snaps[-1]["stress"], sim.stress)
+    np.testing.assert_array_equal(snaps[-1]["pos"], sim.pos.T)  # views (k, n), files (n, k)
+    np.testing.assert_array_equal(snaps[-1]["stress"], sim.stress.T)
     assert snaps[0]["material"].dtype == np.int32
 
 
@@ -56,7 +56,7 @@ def test_failed_run_keeps_snapshots(tmp_path):
     assert [s["step"] for s in ok] == list(range(0, ok[-1]["step"] + 1, 5))
     assert snaps[-1]["status"] == "BoundsError"
     for s in ok:
-        assert s["pos"].shape == (2, sim.n) and np.all(np.isfinite(s["pos"]))
+        assert s["pos"].shape == (sim.n, 2) and np.all(np.isfinite(s["pos"]))
     # the sidecar lists every snapshot written
     root = ET.parse(pio.xdmf_path(path)).getroot()
     assert len(root.findall("./Domain/Grid/Grid")) == len(snaps)
@@ -81,7 +81,8 @@ def test_xdmf_well_formed(sim, tmp_path):
             assert int(topo.get("NumberOfElements")) == sim.n
             assert g.find("Geometry").get("GeometryType") == "XYZ"
             names = {a.get("Name") for a in g.findall("Attribute")}
-            assert {"velocity", "mass", "stress_xx", "stress_xy", "F_11", "material"} <= names
+            assert {"velocity", "mass", "stress", "F", "material"} <= names
+            assert "pos" not in names and "vel" not in names  # geometry, velocity
             for item in g.iter("DataItem"):
                 if item.get("Format") != "HDF":
                     continue
