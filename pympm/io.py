@@ -137,7 +137,6 @@ class RunWriter:
         a["params"] = json.dumps(sim.params(), sort_keys=True)
         a["units"] = json.dumps(UNITS, sort_keys=True)
         self.f.create_group("step")
-        self.f.create_group("xdmf")
         self.f.flush()
 
     def write(self, sim, status="ok"):
@@ -153,22 +152,22 @@ class RunWriter:
             g.attrs["step"] = step
             g.attrs["status"] = status
             p = g.create_group("particles")
-            for fname, arr in _particle_arrays(sim).items():
+            arrays = _particle_arrays(sim)
+            for fname, arr in arrays.items():
                 p.create_dataset(fname, data=arr, **_GZIP)
             x = g.create_group("xdmf")
             for fname, view in (("xyz", sim.pos), ("velocity", sim.vel)):
                 xyz = np.zeros((n, 3))
                 xyz[:, :2] = view.T
                 x.create_dataset(fname, data=xyz, **_GZIP)
-            conn = f"polyvertex_{n}"
-            if conn not in self.f["xdmf"]:
-                self.f["xdmf"].create_dataset(conn, data=np.arange(n, dtype=np.int64)[:, None],
-                                              **_GZIP)
+            conn = f"/xdmf/polyvertex_{n}"
+            if conn not in self.f:
+                self.f.create_dataset(conn, data=np.arange(n, dtype=np.int64)[:, None], **_GZIP)
             self.f.flush()
         except (OSError, ValueError) as exc:
             raise OutputError(lib.MPM_EIO, f"output: writing step {step} to {self.path!r} "
                               f"failed: {exc}") from None
-        self._grids[name] = self._grid_xml(g, conn)
+        self._grids[name] = self._grid_xml(name, sim.time, n, conn, arrays)
         self._write_xdmf()
 
     @property
@@ -188,27 +187,27 @@ class RunWriter:
         self.close()
 
     # -------------------------------------------------------------- XDMF
-    def _grid_xml(self, g, conn):
-        """XML text of one snapshot's grid (group ``g``)."""
-        h5name = os.path.basename(self.path)
-        ds = self.f["xdmf"][conn]
-        n = ds.shape[0]
-        grid = ET.Element("Grid", Name=f"step{g.name.rsplit('/', 1)[-1]}", GridType="Uniform")
-        ET.SubElement(grid, "Time", Value=repr(float(g.attrs["time"])))
+    def _grid_xml(self, name, time, n, conn, arrays):
+        """XML text of the grid of snapshot ``name`` (``arrays`` as written)."""
+        h5 = os.path.basename(self.path)
+        base = f"{h5}:/step/{name}"
+        grid = ET.Element("Grid", Name=f"step{name}", GridType="Uniform")
+        ET.SubElement(grid, "Time", Value=repr(float(time)))
         topo = ET.SubElement(grid, "Topology", TopologyType="Polyvertex",
                              NumberOfElements=str(n), NodesPerElement="1")
-        _hdf_item(topo, h5name, ds)
-        _hdf_item(ET.SubElement(grid, "Geometry", GeometryType="XYZ"), h5name, g["xdmf/xyz"])
-        arrays = [("velocity", g["xdmf/velocity"])]
-        arrays += [(k, v) for k, v in g["particles"].items() if k not in ("pos", "vel")]
-        for label, ds in arrays:
-            k = ds.shape[1]
-            kind = "Scalar" if k == 1 else "Vector" if k == 3 else "Matrix"
+        _hdf_item(topo, f"{h5}:{conn}", (n, 1), np.dtype(np.int64))
+        vec = (n, 3), np.dtype(np.float64)
+        _hdf_item(ET.SubElement(grid, "Geometry", GeometryType="XYZ"), f"{base}/xdmf/xyz", *vec)
+        items = [("velocity", f"{base}/xdmf/velocity", *vec)]
+        items += [(k, f"{base}/particles/{k}", a.shape, a.dtype) for k, a in arrays.items()
+                  if k not in ("pos", "vel")]
+        for label, path, shape, dtype in items:
+            kind = "Scalar" if shape[1] == 1 else "Vector" if shape[1] == 3 else "Matrix"
             att = ET.SubElement(grid, "Attribute", Name=label, AttributeType=kind,
                                 Center="Node")
-            _hdf_item(att, h5name, ds)
+            _hdf_item(att, path, shape, dtype)
         ET.indent(grid)
-        return textwrap.indent(ET.tostring(grid, encoding="unicode"), "      ")
+        return textwrap.indent(ET.tostring(grid, encoding="unicode"), "      ") + "\n"
 
     def _write_xdmf(self):
         tmp = self.xdmf + ".tmp"
@@ -216,18 +215,16 @@ class RunWriter:
             fh.write('<?xml version="1.0" ?>\n<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>\n'
                      '<Xdmf Version="3.0">\n  <Domain>\n'
                      '    <Grid Name="run" GridType="Collection" CollectionType="Temporal">\n')
-            for text in self._grids.values():
-                fh.write(text)
-                fh.write("\n")
+            fh.write("".join(self._grids.values()))
             fh.write("    </Grid>\n  </Domain>\n</Xdmf>\n")
         os.replace(tmp, self.xdmf)
 
 
-def _hdf_item(parent, h5name, ds):
-    kind = "Int" if ds.dtype.kind == "i" else "Float"
-    item = ET.SubElement(parent, "DataItem", Dimensions=" ".join(map(str, ds.shape)),
-                         NumberType=kind, Precision=str(ds.dtype.itemsize), Format="HDF")
-    item.text = f"{h5name}:{ds.name}"
+def _hdf_item(parent, path, shape, dtype):
+    kind = "Int" if dtype.kind == "i" else "Float"
+    item = ET.SubElement(parent, "DataItem", Dimensions=" ".join(map(str, shape)),
+                         NumberType=kind, Precision=str(dtype.itemsize), Format="HDF")
+    item.text = path
 
 
 def read_attrs(path):
