@@ -688,7 +688,8 @@ class Simulation:
             Returning True stops the run (normally, no exception).  An
             exception raised inside is re-raised after the C run returns.
         progress : bool or None
-            Text progress bar on stderr when stderr is a TTY (False: never).
+            tqdm progress bar on stderr (terminal, Jupyter or log file); None:
+            only once the run has taken a second; False: never.
         stop_ratio : float, default 0
             > 0: stop once kinetic < stop_ratio * strain energy.
         max_energy_growth : float, default 0
@@ -731,7 +732,8 @@ class Simulation:
 
         from .io import RunWriter
         from .progress import ProgressBar
-        bar = ProgressBar(steps, progress) if progress is not False else None
+        bar = (ProgressBar(steps, progress, t0=self.time, t_end=t_end, dt=self.solver["dt"])
+               if progress is not False else None)
         if bar is not None and not bar.enabled:
             bar = None
         writer = RunWriter(output, self) if output is not None else None
@@ -741,7 +743,7 @@ class Simulation:
         step0 = self.step
         c_every = every
         if bar is not None and every == 0:
-            c_every = max(1, steps // 200)
+            c_every = max(1, min(steps // 200, 100))
         if pending:
             c_every = 1  # the callback looks at every step while snapshots are pending
             # (the energy tests stay at `every`: check_every below)

@@ -28,8 +28,9 @@ def test_run_scene_file(tmp_path):
     assert summary["steps"] == 500 and summary["time"] == pytest.approx(0.1)
     snaps = pio.read(out)
     assert [s["step"] for s in snaps] == list(range(0, 501, 50))
+    assert snaps[-1]["pos"].shape == (summary["particles"], 2)  # (n, k)
     assert (tmp_path / "block.xdmf").exists()
-    assert r.stderr == ""  # no progress bar without a terminal
+    assert "100%" in r.stderr and "t = 0.1/0.1 s" in r.stderr  # progress in a log
 
 
 @pytest.mark.parametrize("name", ["falling_block.toml", "disk_on_wedge.toml"])

@@ -90,23 +90,40 @@ class _Tty(io.StringIO):
         return True
 
 
-def test_progress_bar_only_on_tty():
-    quiet = io.StringIO()
-    bar = ProgressBar(10, None, quiet)
-    bar.update(5, force=True)
-    bar.close(10)
-    assert quiet.getvalue() == ""
+def test_progress_bar_shows_anywhere_unless_off():
+    log = io.StringIO()
+    bar = ProgressBar(10, True, log, dt=0.01)
+    bar.update(5, 0.05, force=True)
+    bar.close(10, 0.1)
+    lines = log.getvalue().splitlines()  # a log file: one line per redraw, no \r
+    assert "\r" not in log.getvalue() and "50%" in lines[-2] and "100%" in lines[-1]
+    assert "10/10 steps" in lines[-1] and "t = 0.1/0.1 s" in lines[-1]
     tty = _Tty()
-    bar = ProgressBar(10, None, tty)
+    bar = ProgressBar(10, True, tty)
     bar.update(5, 1.0, force=True)
     bar.close(10)
-    assert "50.0%" in tty.getvalue() and "100.0%" in tty.getvalue()
-    off = _Tty()
-    ProgressBar(10, False, off).close(10)
-    assert off.getvalue() == ""
+    assert "\r" in tty.getvalue() and " 50%" in tty.getvalue()
+    for enabled in (False, None):  # None: quiet for runs shorter than a second
+        off = _Tty()
+        bar = ProgressBar(10, enabled, off)
+        bar.update(5, force=False)
+        bar.close(10)
+        assert off.getvalue() == ""
 
 
-def test_run_is_quiet_without_tty(sim, capsys):
+def test_progress_in_simulated_time_with_t_end():
+    log = io.StringIO()
+    bar = ProgressBar(10 ** 12, True, log, t0=0.0, t_end=0.2)  # dt = "auto"
+    bar.update(613, 0.1, force=True)
+    bar.close(1226, 0.2)
+    text = log.getvalue()
+    assert "50%" in text and "t = 0.1/0.2 s, 613 steps" in text
+    assert "100%" in text and "1226 steps" in text and "1000000000000" not in text
+
+
+def test_run_shows_progress_in_logs(sim, capsys):
     sim.run(10, progress=True)
     out = capsys.readouterr()
-    assert out.err == "" and out.out == ""
+    assert out.out == "" and "10/10 steps, t = 0.001/0.001 s" in out.err
+    sim.run(10)  # progress=None: a quick run prints nothing
+    assert capsys.readouterr().err == ""
