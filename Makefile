@@ -27,7 +27,8 @@ TESTDIRS := $(wildcard tests verification casestudy benchmarks)
 HTML    := $(patsubst verification/notebooks/%.py,docs/%.html,$(NOTEBOOKS))
 INTERPS := mpm ugimp gauss1 gauss2 gauss3 gauss4
 
-.PHONY: all setup gsl venv lib lib-noomp py ctest test report casestudy bench clean distclean
+.PHONY: all setup gsl venv lib lib-noomp py ctest test report casestudy bench clean distclean \
+        paraview-check
 
 all: lib py
 
@@ -138,6 +139,22 @@ bench: setup lib py lib-noomp
 	  --ExecutePreprocessor.kernel_name=python3 --ExecutePreprocessor.timeout=1800 \
 	  --output-dir docs --output benchmarks build/notebooks/benchmarks.ipynb; \
 	echo "bench: docs/benchmarks.json, docs/benchmarks.html; $$(( $$(date +%s) - start )) s in all"
+
+# ------------------------------------------------------------------ ParaView
+# A small run opened by ParaView's default XDMF reader (OpenDataFile in pvbatch)
+# and its other two: point count, array names and values asserted, the last
+# snapshot rendered into docs/paraview.png.  Installs Debian's paraview and
+# python3-paraview when pvbatch is absent, and xvfb to render without a display.
+PV_RUN := build/paraview/sand.h5
+paraview-check: setup lib py
+	@command -v pvbatch >/dev/null 2>&1 && { [ -n "$$DISPLAY" ] || command -v xvfb-run >/dev/null 2>&1; } || { \
+	  echo "paraview-check: installing paraview python3-paraview xvfb"; \
+	  $(SUDO) apt-get update && $(SUDO) env DEBIAN_FRONTEND=noninteractive \
+	    apt-get install -y paraview python3-paraview xvfb xauth; }
+	@mkdir -p $(dir $(PV_RUN)) docs
+	PYTHONPATH=$(CURDIR) $(VPY) tests/paraview_check.py write $(PV_RUN)
+	$$([ -n "$$DISPLAY" ] || echo xvfb-run -a) pvbatch tests/paraview_check.py check \
+	  $(PV_RUN:.h5=.xdmf) docs/paraview.png
 
 # ------------------------------------------------------------------ clean
 clean:
