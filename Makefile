@@ -1,5 +1,6 @@
-# pympm build: C core (csrc/) -> build/libmpm.so, cffi extension -> pympm/_mpm*.so.
-# Main job: `make report`; tests: `make test`.
+# pympm build: C core (csrc/) -> build/libmpm.so for the C tests; the cffi
+# extension pympm/_mpm*.so (the C core compiled in) through the editable
+# install of .venv.  Main job: `make report`; tests: `make test`.
 
 SHELL   := /bin/bash
 PYTHON  ?= python3
@@ -9,6 +10,8 @@ STAMP   := $(VENV)/requirements.stamp
 SUDO    := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CC      := gcc
+# Everything `make` builds is for this CPU (-march=native, PYMPM_NATIVE=1);
+# pip's default build is portable (pympm/_build.py).
 WFLAGS  := -std=c99 -O3 -march=native -fno-trapping-math -Wall -Wextra -Wpedantic -Werror -fPIC
 # gsl-config is looked up when a recipe runs, so `make setup lib` works on a
 # machine where setup has just installed GSL.
@@ -18,16 +21,17 @@ GSL_LIBS   = $(shell gsl-config --libs)
 SRCS    := $(wildcard csrc/*.c)
 HDRS    := $(wildcard csrc/*.h)
 OBJS    := $(patsubst csrc/%.c,build/obj/%.o,$(SRCS))
-OBJS_NO := $(patsubst csrc/%.c,build/noomp/obj/%.o,$(SRCS))
 CTESTS  := $(patsubst csrc/tests/%.c,build/tests/%,$(wildcard csrc/tests/t*.c))
 PYSTAMP := build/py.stamp
+NOOMP   := build/noomp/site
+PIP     := $(VPY) -m pip install -q --no-build-isolation --no-deps
 NOTEBOOKS := $(wildcard verification/notebooks/*.py)
 NB_DEPS := $(wildcard verification/cases/*.py pympm/*.py)
 TESTDIRS := $(wildcard tests verification casestudy benchmarks)
 HTML    := $(patsubst verification/notebooks/%.py,docs/%.html,$(NOTEBOOKS))
 INTERPS := mpm ugimp gauss1 gauss2 gauss3 gauss4
 
-.PHONY: all setup gsl venv lib lib-noomp py ctest test report casestudy bench clean distclean
+.PHONY: all setup gsl venv lib py py-noomp ctest test wheel-check report casestudy bench clean distclean
 
 all: lib py
 
@@ -56,21 +60,6 @@ build/obj/%.o: csrc/%.c $(HDRS) | gsl
 	@mkdir -p $(@D)
 	$(CC) $(WFLAGS) -fopenmp $(GSL_CFLAGS) -c $< -o $@
 
-# Same sources without OpenMP threads, to check that the threaded build is not
-# slower on one thread (LD_LIBRARY_PATH=build/noomp picks it up at run time).
-# -fopenmp-simd keeps the `omp simd` loops vectorised, so that the two builds
-# differ by the threading only; the other pragmas and the thread-count
-# parameters are unused by design.
-NOOMP_WFLAGS := -fopenmp-simd -Wno-unknown-pragmas -Wno-unused-parameter
-lib-noomp: build/noomp/libmpm.so
-
-build/noomp/libmpm.so: $(OBJS_NO) | gsl
-	$(CC) -shared -o $@ $(OBJS_NO) $(GSL_LIBS) -lm
-
-build/noomp/obj/%.o: csrc/%.c $(HDRS) | gsl
-	@mkdir -p $(@D)
-	$(CC) $(WFLAGS) $(NOOMP_WFLAGS) $(GSL_CFLAGS) -c $< -o $@
-
 # ------------------------------------------------------------------ C tests
 ctest: $(CTESTS)
 	@set -e; for t in $(CTESTS); do echo "== $$t"; ./$$t; done
@@ -81,15 +70,49 @@ build/tests/%: csrc/tests/%.c build/libmpm.so $(HDRS)
 	  -Lbuild -lmpm -Wl,-rpath,'$$ORIGIN/..' $(GSL_LIBS) -lm -fopenmp
 
 # ------------------------------------------------------------------ Python extension
+# `pip install -e .` into .venv, native flags: setuptools compiles csrc/ into
+# pympm/_mpm*.so in place (the only in-place build, so nothing else writes
+# that file), and .venv imports pympm (and runs `pympm`) from this folder.
+PKG_DEPS := setup.py pyproject.toml MANIFEST.in pympm/_build.py $(SRCS) $(HDRS)
 py: $(PYSTAMP)
 
-$(PYSTAMP): pympm/_build.py csrc/mpm_api.h $(HDRS) build/libmpm.so $(STAMP)
-	$(VPY) pympm/_build.py
+$(PYSTAMP): $(PKG_DEPS) $(STAMP) | gsl
+	rm -f pympm/_mpm*.so
+	PYMPM_NATIVE=1 $(PIP) -e .
+	@mkdir -p $(@D) && touch $@
+
+# The same sources without OpenMP threads, in $(NOOMP), to check that the
+# threaded build is not slower on one thread (`make bench`; run from outside
+# the repository with PYTHONPATH=$(NOOMP)).  -fopenmp-simd keeps the
+# `omp simd` loops vectorised, so that the two builds differ by the
+# threading only.
+py-noomp: $(NOOMP)/.stamp
+
+$(NOOMP)/.stamp: $(PKG_DEPS) $(STAMP) | gsl
+	rm -rf $(NOOMP)
+	PYMPM_NATIVE=1 PYMPM_OPENMP=0 $(PIP) --target $(NOOMP) .
 	@touch $@
 
 # ------------------------------------------------------------------ tests
 test: setup lib py ctest
 	$(VPY) -m pytest -q -m "not slow" $(TESTDIRS)
+	$(MAKE) --no-print-directory wheel-check
+
+# The package as a user gets it: `pip wheel .` (portable build), installed
+# with the pinned numpy, h5py and cffi into a new venv, the falling block run
+# by the `pympm` command in a temporary folder outside the repository.
+wheel-check: $(STAMP) | gsl
+	@start=$$(date +%s); tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; set -e; \
+	$(VPY) -m pip wheel -q --no-build-isolation --no-deps -w "$$tmp/dist" .; \
+	$(PYTHON) -m venv "$$tmp/venv"; \
+	"$$tmp/venv/bin/pip" install -q -c requirements.txt "$$tmp"/dist/pympm-*.whl; \
+	cd "$$tmp" && "$$tmp/venv/bin/pympm" run --quiet --output run.h5 \
+	  $(CURDIR)/examples/falling_block.toml > run.json; \
+	"$$tmp/venv/bin/python" -c "import json, pympm; \
+	  r = json.load(open('run.json')); assert r['steps'] == 500, r; \
+	  assert [s['step'] for s in pympm.io.read('run.h5')][-1] == 500; \
+	  assert pympm.__file__.startswith('$$tmp'), pympm.__file__"; \
+	echo "wheel-check: $$(basename "$$tmp"/dist/*.whl) built, installed and run in $$(( $$(date +%s) - start )) s"
 
 # ------------------------------------------------------------------ report
 report: setup lib py casestudy $(HTML)
@@ -123,13 +146,13 @@ casestudy: setup lib py
 # docs/benchmarks.json, rendered by benchmarks/notebooks/benchmarks.py into
 # docs/benchmarks.html.  Everything runs one job at a time (timings).
 BENCH_NB := benchmarks/notebooks/benchmarks.py
-bench: setup lib py lib-noomp
+bench: setup lib py py-noomp
 	@start=$$(date +%s); \
 	rm -f build/bench.jsonl; set -e; for n in 10000 100000; do for i in $(INTERPS); do \
 	  for t in 1 2; do $(VPY) -m pympm bench --particles $$n --interp $$i --threads $$t \
 	    | tee -a build/bench.jsonl; done; \
-	  LD_LIBRARY_PATH=build/noomp $(VPY) -m pympm bench --particles $$n --interp $$i --threads 1 \
-	    | tee -a build/bench.jsonl; done; done; \
+	  (cd $(NOOMP) && PYTHONPATH=. $(CURDIR)/$(VPY) -m pympm bench --particles $$n --interp $$i \
+	    --threads 1) | tee -a build/bench.jsonl; done; done; \
 	echo "bench: build/bench.jsonl, $$(( $$(date +%s) - start )) s"; \
 	mkdir -p build/notebooks docs; \
 	PYTHONPATH=$(CURDIR) $(VPY) -m benchmarks --out docs/benchmarks.json; \
@@ -141,7 +164,8 @@ bench: setup lib py lib-noomp
 
 # ------------------------------------------------------------------ clean
 clean:
-	rm -rf build pympm/_mpm* pympm/__pycache__ tests/__pycache__ .pytest_cache docs/*.html docs/benchmarks.json
+	rm -rf build pympm/_mpm* pympm/__pycache__ tests/__pycache__ .pytest_cache docs/*.html docs/benchmarks.json \
+	  pympm.egg-info
 
 distclean: clean
 	rm -rf $(VENV)

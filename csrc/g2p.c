@@ -59,7 +59,7 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, pass_result *r,
     }
 }
 
-mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
+MPM_HOT mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
 {
     pass_result all = {{-1, MPM_OK}, 0.0};
 #pragma omp parallel num_threads(s->nthreads)
@@ -81,7 +81,7 @@ MPM_INLINE void stress_k(mpm_sim *s, int64_t p, mpm_fault *fault, const int W, c
     if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
 }
 
-mpm_fault mpm_g2p_stress(mpm_sim *s)
+MPM_HOT mpm_fault mpm_g2p_stress(mpm_sim *s)
 {
     mpm_fault fault = {-1, MPM_OK};
 #pragma omp parallel num_threads(s->nthreads)

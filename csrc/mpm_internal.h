@@ -45,6 +45,19 @@ mpm_status mpm__fail(mpm_ctx *ctx, mpm_status code, int64_t step, int64_t partic
     do { if (!(cond)) return MPM_FAIL((ctx), (code), -1, -1, __VA_ARGS__); } while (0)
 #define MPM_TRY(expr) \
     do { mpm_status mpm_s_ = (expr); if (mpm_s_ != MPM_OK) return mpm_s_; } while (0)
+/* Run-time dispatch of the hot kernels (stencil, P2G, G2P) in the portable
+ * build (-DMPM_DISPATCH, pympm/_build.py): GCC compiles them twice, OpenMP
+ * regions included, for the x86-64-v2 baseline and for x86-64-v3 (AVX2,
+ * FMA), and the loader picks the clone the CPU runs (ifunc).  An AVX-512
+ * clone would double the build time again, and no machine here could time
+ * it.  Measured: README, Performance. */
+#if defined(MPM_DISPATCH) && defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) \
+    && __GNUC__ >= 12
+#define MPM_HOT __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define MPM_HOT
+#endif
+
 #ifdef MPM_DEBUG
 #include <assert.h>
 #define MPM_DEBUG_ASSERT(c) assert(c)

@@ -74,7 +74,7 @@ MPM_INLINE void mass_momentum_force_k(const mpm_sim *s, int64_t p, int with_forc
     if (with_force) force_k(s, p, bx, by, NULL, 0.0, W, K);
 }
 
-void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
+MPM_HOT void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
 {
     const double bx = s->solver.gravity[0], by = s->solver.gravity[1];
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
@@ -83,7 +83,7 @@ void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
     }
 }
 
-void mpm_p2g_momentum(mpm_sim *s)
+MPM_HOT void mpm_p2g_momentum(mpm_sim *s)
 {
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
@@ -91,7 +91,7 @@ void mpm_p2g_momentum(mpm_sim *s)
     }
 }
 
-void mpm_p2g_internal_force(mpm_sim *s)
+MPM_HOT void mpm_p2g_internal_force(mpm_sim *s)
 {
     double *fi = s->g.fi;
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
@@ -143,7 +143,7 @@ MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
     }
 }
 
-mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s)
+MPM_HOT mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s)
 {
     const double bx = s->solver.gravity[0], by = s->solver.gravity[1];
     mpm_fault fault = {-1, MPM_OK};

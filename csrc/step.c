@@ -179,7 +179,7 @@ static void sort_by_tile(mpm_sim *s)
     s->sorted = 1;
 }
 
-mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
+MPM_HOT mpm_status mpm_step_prepare(mpm_ctx *ctx, mpm_sim *s)
 {
     double t0 = mpm_wtime();
 

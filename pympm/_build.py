@@ -1,70 +1,83 @@
-"""Build the cffi extension ``pympm._mpm`` (API / out-of-line mode).
+"""Build the cffi extension ``pympm._mpm``: the C core (csrc/*.c) compiled
+into it, API (out-of-line) mode.
 
-Run from anywhere as ``python pympm/_build.py`` (``make py`` does this).  The
-compiled module is copied into ``pympm/`` and finds ``build/libmpm.so``
-through the rpath ``$ORIGIN/../build``.  ``package_ffi`` is the builder of
-``pip install .`` (setup.py): the C sources compiled into the extension
-itself, with portable flags (no -march=native).
+``setup.py`` hands :func:`package_ffi` to cffi's setuptools hook
+(``cffi_modules``), so ``pip install .``, ``pip install -e .`` and
+``pip wheel .`` all build it; ``make py`` is the editable install.
+
+Compiler flags, chosen by environment variables at build time:
+
+- default: portable, ``-march=x86-64-v2`` (SSE4.2, POPCNT: any x86-64 CPU
+  since about 2009) with ``-mtune=generic``; the hot kernels carry
+  ``target_clones`` (``MPM_DISPATCH``, see csrc/mpm_internal.h) so that a CPU
+  with AVX2/FMA or AVX-512 runs code built for it, picked at load time.
+  Other architectures get the compiler's default target.
+- ``PYMPM_NATIVE=1``: ``-march=native`` (this CPU only; ``make`` uses it).
+- ``PYMPM_OPENMP=0``: no OpenMP threads (``-fopenmp-simd`` keeps the
+  ``omp simd`` loops vectorised), for ``make bench``'s comparison.
+
+GSL is found through ``gsl-config``; without it (or without its headers) the
+build stops with one line naming Debian's ``libgsl-dev``.
 """
 import glob
 import os
+import platform
 import shutil
 import subprocess
+import sys
 
 import cffi
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CSRC = os.path.join(ROOT, "csrc")
-BUILD = os.path.join(ROOT, "build")
+#: The portable baseline of the default build (x86-64 only).
+BASELINE = "x86-64-v2"
 
-ffi = cffi.FFI()
-with open(os.path.join(CSRC, "mpm_api.h")) as f:
-    ffi.cdef(f.read())
-# Trampoline for mpm_run_spec.callback; defined in pympm/sim.py.
-ffi.cdef('extern "Python" int _pympm_run_callback(void *, int64_t, double);')
-ffi.set_source(
-    "pympm._mpm",
-    '#include "mpm.h"',
-    include_dirs=[CSRC],
-    libraries=["mpm"],
-    library_dirs=[BUILD],
-    extra_link_args=["-Wl,-rpath,$ORIGIN/../build"],
-)
+
+def _flag(name, default):
+    return os.environ.get(name, default).strip() not in ("", "0")
+
+
+def gsl_flags():
+    """(cflags, libs) from gsl-config; exit with one line if GSL is missing."""
+    hint = ("pympm: GSL development files not found: install libgsl-dev "
+            "(Debian/Ubuntu: apt-get install libgsl-dev) so that gsl-config and "
+            "gsl/gsl_integration.h exist")
+    if shutil.which("gsl-config") is None:
+        sys.exit(hint)
+    cflags = subprocess.check_output(["gsl-config", "--cflags"], text=True).split()
+    libs = subprocess.check_output(["gsl-config", "--libs"], text=True).split()
+    incs = [f[2:] for f in cflags if f.startswith("-I")] + ["/usr/include", "/usr/local/include"]
+    if not any(os.path.exists(os.path.join(d, "gsl", "gsl_integration.h")) for d in incs):
+        sys.exit(hint)
+    return cflags, libs
+
+
+def arch_flags(native=None):
+    """Target flags: -march=native, or the portable baseline with dispatch."""
+    if native is None:
+        native = _flag("PYMPM_NATIVE", "0")
+    if native:
+        return ["-march=native"]
+    if platform.machine().lower() in ("x86_64", "amd64"):
+        return [f"-march={BASELINE}", "-mtune=generic", "-DMPM_DISPATCH"]
+    return []
 
 
 def package_ffi():
-    """The installed package's extension: csrc/*.c compiled in, OpenMP, GSL
-    (flags from gsl-config when present)."""
-    if shutil.which("gsl-config"):
-        cflags = subprocess.check_output(["gsl-config", "--cflags"], text=True).split()
-        libs = subprocess.check_output(["gsl-config", "--libs"], text=True).split()
-    else:
-        cflags, libs = [], ["-lgsl", "-lgslcblas"]
-    builder = cffi.FFI()
+    """The cffi builder of ``pympm._mpm`` (setup.py's ``cffi_modules``)."""
+    cflags, libs = gsl_flags()
+    omp = ["-fopenmp"] if _flag("PYMPM_OPENMP", "1") else ["-fopenmp-simd"]
+    ffi = cffi.FFI()
     with open(os.path.join(CSRC, "mpm_api.h")) as f:
-        builder.cdef(f.read())
-    builder.cdef('extern "Python" int _pympm_run_callback(void *, int64_t, double);')
-    builder.set_source("pympm._mpm", '#include "mpm.h"',
-                       sources=sorted(os.path.relpath(p, ROOT)
-                                      for p in glob.glob(os.path.join(CSRC, "*.c"))),
-                       include_dirs=["csrc"],
-                       extra_compile_args=["-std=c99", "-O3", "-fno-trapping-math",
-                                           "-fopenmp"] + cflags,
-                       extra_link_args=["-fopenmp"] + libs + ["-lm"])
-    return builder
-
-
-def main():
-    tmp = os.path.join(BUILD, "cffi")
-    os.makedirs(tmp, exist_ok=True)
-    out = ffi.compile(tmpdir=tmp, verbose=False)
-    dest = os.path.join(ROOT, "pympm", os.path.basename(out))
-    for name in os.listdir(os.path.join(ROOT, "pympm")):
-        if name.startswith("_mpm") and name.endswith(".so"):
-            os.remove(os.path.join(ROOT, "pympm", name))
-    shutil.copy2(out, dest)
-    print("built", os.path.relpath(dest, ROOT))
-
-
-if __name__ == "__main__":
-    main()
+        ffi.cdef(f.read())
+    # Trampoline for mpm_run_spec.callback; defined in pympm/sim.py.
+    ffi.cdef('extern "Python" int _pympm_run_callback(void *, int64_t, double);')
+    # Paths relative to the project root, where setuptools runs the build.
+    sources = sorted(os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(CSRC, "*.c")))
+    ffi.set_source("pympm._mpm", '#include "mpm.h"', sources=sources,
+                   include_dirs=["csrc"],
+                   extra_compile_args=["-std=c99", "-O3", "-fno-trapping-math"]
+                   + arch_flags() + omp + cflags,
+                   extra_link_args=omp + libs + ["-lm"])
+    return ffi
