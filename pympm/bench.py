@@ -198,7 +198,9 @@ def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf
     -------
     dict
         pups (particle-steps per second), particles, steps, threads, interp,
-        scheme, material, seconds, checksum, openmp, phases (phase seconds),
+        scheme, material, seconds, cpu_seconds (CPU time of the process over
+        the timed steps: on one thread, the time it really ran, for timings
+        on a loaded machine), checksum, openmp, phases (phase seconds),
         and for sand and clay ``returns`` (see :func:`return_census`).
     """
     if steps is None:
@@ -206,14 +208,15 @@ def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf
     sim = bench_sim(particles, interp, scheme, threads, material=material, bodies=bodies)
     sim.run(WARMUP, progress=False)
     sim.timing_reset()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     sim.run(steps, progress=False)
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     n = sim.n
     tm = sim.timing()
     rec = {"pups": n * steps / seconds if seconds > 0 else float("inf"),
            "particles": n, "steps": steps, "threads": threads, "interp": interp,
            "scheme": scheme, "material": material, "bodies": bodies, "seconds": seconds,
+           "cpu_seconds": cpu,
            "checksum": checksum(sim), "openmp": bool(lib.mpm_openmp()),
            "phases": {k: tm[k] for k in ("bin", "stencil", "p2g", "grid", "g2p", "other")}}
     if material != "elastic":
