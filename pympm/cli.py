@@ -64,10 +64,7 @@ def cmd_convert(args):
     from . import io
     if not os.path.isfile(args.run):
         raise FileNotFoundError(f"{args.run}: no such run file")
-    export = getattr(io, "export", None)
-    if export is None:
-        raise NotImplementedError("convert: this pympm has no pympm.io.export yet")
-    export(args.run, args.out, step=args.step)
+    io.export(args.run, args.out, step=args.step)
     print(json.dumps({"run": args.run, "output": args.out, "step": args.step}))
     return 0
 
@@ -102,10 +99,10 @@ def parser(prog="pympm"):
                         "fully plastic")
     b.set_defaults(func=cmd_bench)
 
-    c = sub.add_parser("convert", help="write one snapshot of an HDF5 run as VTU/VTP "
+    c = sub.add_parser("convert", help="write one snapshot of an HDF5 run as VTU or legacy VTK "
                                        "(through meshio)")
     c.add_argument("run", help="HDF5 run file")
-    c.add_argument("out", help="output file (.vtu or .vtp)")
+    c.add_argument("out", help="output file (.vtu or .vtk)")
     c.add_argument("--step", type=int, default=None, help="step to convert (default: the last)")
     c.add_argument("--threads", default=None, **threads,
                    help="accepted like every subcommand's; the conversion runs on one thread")
