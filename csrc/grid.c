@@ -23,9 +23,12 @@ mpm_status mpm_grid_spec_check(mpm_ctx *ctx, const mpm_grid_spec *spec)
     MPM_CHECK(ctx, spec->nx >= 1 && spec->ny >= 1, MPM_EINVAL,
               "grid needs at least one cell in each direction (nx = %lld, ny = %lld)",
               (long long)spec->nx, (long long)spec->ny);
-    MPM_CHECK(ctx, (spec->nx + 1 + 2 * MPM_PAD) * (double)(spec->ny + 1 + 2 * MPM_PAD) < 2.0e9,
-              MPM_EINVAL, "grid of %lld x %lld cells is too large (at most 2e9 nodes)",
-              (long long)spec->nx, (long long)spec->ny);
+    /* node counts with the padding, in double: no integer sum can overflow
+     * (nx may be as large as INT64_MAX) */
+    const double nxn = (double)spec->nx + (1 + 2 * MPM_PAD), nyn = (double)spec->ny + (1 + 2 * MPM_PAD);
+    MPM_CHECK(ctx, nxn * nyn < 2.0e9, MPM_EINVAL,
+              "grid of %lld x %lld cells is too large: %.4g nodes with the padding, at most 2e9",
+              (long long)spec->nx, (long long)spec->ny, nxn * nyn);
     for (int s = 0; s < 4; s++) {
         MPM_CHECK(ctx, spec->bc[s] >= MPM_BC_FREE && spec->bc[s] <= MPM_BC_FRICTION, MPM_EINVAL,
                   "boundary condition %d on side %d is not one of free (0), fixed (1), slip (2), "

@@ -228,6 +228,19 @@ mpm_status mpm_sim_grid_field(mpm_sim *sim, int field, double **ptr, int64_t *nc
  * @return MPM_OK, MPM_EINVAL, MPM_EBOUNDS, MPM_EJACOBIAN, MPM_ENONFINITE. */
 mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *sim);
 
+/* The per-particle checks of mpm_sim_check (the messages name the particle
+ * and the field), writing nothing: for data written through the field
+ * pointers while a run is under way (from its callback) without changing
+ * what the run derived at its start.
+ * @return MPM_OK, MPM_EINVAL, MPM_EBOUNDS, MPM_EJACOBIAN, MPM_ENONFINITE. */
+mpm_status mpm_sim_validate(mpm_ctx *ctx, const mpm_sim *sim);
+
+/* Check that every particle lies inside the box and, for a scheme whose
+ * stencil is mapped by F (Gauss), that its stencil lies inside the padded
+ * grid: the bounds check the next step would make, for the end of a run.
+ * @return MPM_OK, MPM_EBOUNDS, MPM_ENONFINITE, MPM_EINVAL. */
+mpm_status mpm_sim_check_bounds(mpm_ctx *ctx, const mpm_sim *sim);
+
 /* Map the particles to the grid (mass, momentum, internal and external
  * force) without advancing: for diagnostics and tests. */
 mpm_status mpm_sim_map(mpm_ctx *ctx, mpm_sim *sim);

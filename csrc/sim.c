@@ -290,31 +290,38 @@ mpm_status mpm_sim_grid_field(mpm_sim *s, int field, double **ptr, int64_t *ncom
     return mpm_sim_body_grid_field(s, -1, field, ptr, ncomp, stride, nxn, nyn, pad);
 }
 
-mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *s)
+/* Every particle's fields as a step relies on them; *msum gets the total
+ * mass.  The message names the particle, the field (and component) and the
+ * value.  Nothing is written. */
+static mpm_status particles_check(mpm_ctx *ctx, const mpm_sim *s, double *msum)
 {
-    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    static const char *const FC[4] = {"F11", "F12", "F21", "F22"};
+    static const char *const SC[4] = {"xx", "yy", "zz", "xy"};
     const mpm_particles *P = &s->p;
     const mpm_grid *g = &s->g;
     const int64_t n = P->n;
+    const int ns = P->nstate;
     MPM_CHECK(ctx, s->nmat > 0, MPM_EINVAL, "the scene has no material");
     const double x0 = g->ox, x1 = g->ox + (double)g->nx * g->h;
     const double y0 = g->oy, y1 = g->oy + (double)g->ny * g->h;
     const int gimp = s->solver.interp == MPM_INTERP_UGIMP;
-    double msum = 0.0;
+    double sum = 0.0;
     for (int64_t p = 0; p < n; p++) {
         const double m = P->mass[p], v0 = P->vol0[p], lx = P->half0[p], ly = P->half0[n + p];
         const double x = P->pos[p], y = P->pos[n + p];
         const int32_t mat = P->material[p];
-        if (!(isfinite(m) && m > 0.0))
-            return MPM_FAIL(ctx, MPM_EINVAL, s->step, p, "particle %lld: mass %g must be positive",
-                            (long long)p, m);
+        /* vol0 before mass: a bad initial volume gives a bad mass too */
         if (!(isfinite(v0) && v0 > 0.0))
             return MPM_FAIL(ctx, MPM_EINVAL, s->step, p,
-                            "particle %lld: initial volume %g must be positive", (long long)p, v0);
+                            "particle %lld: vol0 (initial volume) %g must be positive and finite",
+                            (long long)p, v0);
+        if (!(isfinite(m) && m > 0.0))
+            return MPM_FAIL(ctx, MPM_EINVAL, s->step, p,
+                            "particle %lld: mass %g must be positive and finite", (long long)p, m);
         if (s->solver.interp != MPM_INTERP_MPM &&
             !(lx > 0.0 && ly > 0.0 && (!gimp || (lx <= 0.5 * g->h && ly <= 0.5 * g->h))))
             return MPM_FAIL(ctx, MPM_EINVAL, s->step, p,
-                            "particle %lld: half-sizes (%g, %g) must be positive%s (h = %g)",
+                            "particle %lld: half0 (half-sizes) (%g, %g) must be positive%s (h = %g)",
                             (long long)p, lx, ly, gimp ? " and at most h/2 for uGIMP" : "", g->h);
         if (s->ct.enabled && (P->body[p] < 0 || P->body[p] >= MPM_MAX_BODIES))
             return MPM_FAIL(ctx, MPM_EINVAL, s->step, p,
@@ -326,22 +333,47 @@ mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *s)
                             (long long)p, (int)mat, s->nmat);
         if (!(isfinite(x) && isfinite(y)))
             return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
-                            "particle %lld: position (%g, %g) is not finite", (long long)p, x, y);
+                            "particle %lld: pos (%g, %g) is not finite", (long long)p, x, y);
         if (!(x >= x0 && x < x1 && y >= y0 && y < y1))
             return MPM_FAIL(ctx, MPM_EBOUNDS, s->step, p,
                             "particle %lld at (%g, %g) lies outside the box [%g, %g] x [%g, %g]",
                             (long long)p, x, y, x0, x1, y0, y1);
-        for (int c = 0; c < 4; c++)
-            if (!isfinite(P->stress[c * n + p]) || !isfinite(P->F[c * n + p]) ||
-                (c < 2 && !isfinite(P->vel[c * n + p])))
+        for (int c = 0; c < 2; c++)
+            if (!isfinite(P->vel[c * n + p]))
                 return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
-                                "particle %lld: velocity, F or stress is not finite", (long long)p);
+                                "particle %lld: vel[%d] = %g is not finite", (long long)p, c,
+                                P->vel[c * n + p]);
+        for (int c = 0; c < 4; c++)
+            if (!isfinite(P->F[c * n + p]))
+                return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
+                                "particle %lld: F %s = %g is not finite", (long long)p, FC[c],
+                                P->F[c * n + p]);
+        for (int c = 0; c < 4; c++)
+            if (!isfinite(P->stress[c * n + p]))
+                return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
+                                "particle %lld: stress %s = %g is not finite", (long long)p, SC[c],
+                                P->stress[c * n + p]);
+        for (int k = 0; k < ns; k++)
+            if (!isfinite(P->state[(size_t)k * (size_t)n + (size_t)p]))
+                return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
+                                "particle %lld: state variable %d = %g is not finite", (long long)p,
+                                k, P->state[(size_t)k * (size_t)n + (size_t)p]);
         const double J = mpm_det2(P->F, n, p);
         if (!(J > 0.0))
             return MPM_FAIL(ctx, MPM_EJACOBIAN, s->step, p, "particle %lld: det F = %g <= 0",
                             (long long)p, J);
-        msum += m;
+        sum += m;
     }
+    *msum = sum;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *s)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    double msum = 0.0;
+    MPM_TRY(particles_check(ctx, s, &msum));
+    const int64_t n = s->p.n;
     s->m_light = s->solver.mass_tol * msum / (double)n;
     /* contact's tensile release threshold: far above the round-off of the
      * stress of a body in free flight (~1e-13 Pa of either sign), far below
@@ -350,6 +382,52 @@ mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *s)
     for (int k = 0; k < s->nmat; k++)
         if (s->mat[k].E > emax) emax = s->mat[k].E;
     s->ct.tn_tol = 1e-9 * emax;
+    return MPM_OK;
+}
+
+mpm_status mpm_sim_validate(mpm_ctx *ctx, const mpm_sim *s)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    double msum = 0.0;
+    return particles_check(ctx, s, &msum);
+}
+
+mpm_status mpm_sim_check_bounds(mpm_ctx *ctx, const mpm_sim *s)
+{
+    MPM_CHECK(ctx, s != NULL, MPM_EINVAL, "simulation is NULL");
+    const mpm_particles *P = &s->p;
+    const mpm_grid *g = &s->g;
+    const int64_t n = P->n;
+    const double x0 = g->ox, x1 = g->ox + (double)g->nx * g->h;
+    const double y0 = g->oy, y1 = g->oy + (double)g->ny * g->h;
+    /* Inside the box, the stencils of MPM and uGIMP (half-sizes <= h/2)
+     * stay inside the padded grid; the Gauss points of a scheme mapped by F
+     * are checked as the binning of the next step would check them. */
+    const int mapped = s->interp.reach_lo < 0;
+    int32_t nd[4 * MPM_MAX_GAUSS * MPM_MAX_GAUSS];
+    double buf[3 * 4 * MPM_MAX_GAUSS * MPM_MAX_GAUSS];
+    for (int64_t p = 0; p < n; p++) {
+        const double x = P->pos[p], y = P->pos[n + p];
+        if (!(x >= x0 && x < x1 && y >= y0 && y < y1))
+            return MPM_FAIL(ctx, isfinite(x) && isfinite(y) ? MPM_EBOUNDS : MPM_ENONFINITE,
+                            s->step, p,
+                            "step %lld: particle %lld at (%g, %g) lies outside the box "
+                            "[%g, %g] x [%g, %g]",
+                            (long long)s->step, (long long)p, x, y, x0, x1, y0, y1);
+        if (mapped) {
+            const double Fp[4] = {P->F[p], P->F[n + p], P->F[2 * n + p], P->F[3 * n + p]};
+            const int64_t hx = (int64_t)floor((x - g->ox) * g->inv_h) + MPM_PAD;
+            const int64_t hy = (int64_t)floor((y - g->oy) * g->inv_h) + MPM_PAD;
+            int reach[4] = {0, 0, 0, 0};
+            if (mpm_interp_fill(&s->interp, g, x, y, P->half0[p], P->half0[n + p], Fp, hx, hy,
+                                nd, buf, reach))
+                return MPM_FAIL(ctx, MPM_EBOUNDS, s->step, p,
+                                "step %lld: the domain of particle %lld at (%g, %g), mapped by F "
+                                "(%g, %g, %g, %g), leaves the grid",
+                                (long long)s->step, (long long)p, x, y, Fp[0], Fp[1], Fp[2],
+                                Fp[3]);
+        }
+    }
     return MPM_OK;
 }
 

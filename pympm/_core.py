@@ -32,7 +32,7 @@ __all__ = [
     "ffi", "lib", "MpmError", "OutOfMemoryError", "InvalidInputError",
     "BoundsError", "JacobianError", "NonFiniteError", "ConvergenceError",
     "OutputError", "RunInterrupted", "UnstableError", "context", "_check",
-    "as_f64", "make_view", "as_number",
+    "as_f64", "make_view", "as_number", "as_count", "as_real",
 ]
 
 
@@ -173,11 +173,44 @@ def as_number(value, name, minimum=0.0, strict=False, what="a number"):
     InvalidInputError naming the parameter."""
     try:
         v = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InvalidInputError(f"{name}: expected {what}, got {value!r}") from None
     if not (np.isfinite(v) and (v > minimum if strict else v >= minimum)):
         raise InvalidInputError(f"{name}: must be finite and {'>' if strict else '>='} "
                                 f"{minimum:g}, got {value!r}")
+    return v
+
+
+INT64_MAX = 2 ** 63 - 1
+
+
+def as_count(value, name, minimum=0, maximum=INT64_MAX):
+    """int(value) for an integer in [minimum, maximum] (an int, a numpy integer
+    or a float with an integral value), or InvalidInputError naming the
+    parameter.  NaN, inf, strings, bools, fractions and values beyond int64 are
+    rejected (the C core takes int64)."""
+    ok = False
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        v, ok = int(value), True
+    elif isinstance(value, (float, np.floating)) and np.isfinite(value) \
+            and float(value) == int(value):
+        v, ok = int(value), True
+    if not ok or not minimum <= v <= maximum:
+        top = "" if maximum == INT64_MAX else f" and <= {maximum}"
+        raise InvalidInputError(f"{name}: expected an integer >= {minimum}{top}, got {value!r}")
+    return v
+
+
+def as_real(value, name):
+    """float(value), finite (any sign), or InvalidInputError naming the parameter."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidInputError(f"{name}: expected a number, got {value!r}") from None
+    if not np.isfinite(v):
+        raise InvalidInputError(f"{name}: must be finite, got {value!r}")
     return v
 
 

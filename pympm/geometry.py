@@ -35,14 +35,36 @@ class ParticleSet:
     half0: np.ndarray
 
     def __post_init__(self):
-        self.pos = np.ascontiguousarray(self.pos, dtype=np.float64).reshape(-1, 2)
+        # shapes are checked, never reshaped: a (2, n) array where (n, 2) is
+        # expected would otherwise pair the coordinates of different particles
+        for name, ncomp in (("pos", 2), ("vol0", 0), ("half0", 2)):
+            try:
+                arr = np.ascontiguousarray(getattr(self, name), dtype=np.float64)
+            except (TypeError, ValueError, OverflowError) as exc:
+                raise InvalidInputError(f"{name}: cannot convert to float64 ({exc})") from None
+            want = (arr.ndim == 1) if ncomp == 0 else (arr.ndim == 2 and arr.shape[1] == ncomp)
+            if not want:
+                form = "(n,)" if ncomp == 0 else f"(n, {ncomp})"
+                hint = " (a (2, n) array: pass its transpose .T)" \
+                    if ncomp == 2 and arr.ndim == 2 and arr.shape[0] == 2 else ""
+                raise InvalidInputError(f"{name}: expected shape {form}, got {arr.shape}{hint}")
+            if not np.isfinite(arr).all():
+                bad = int(np.flatnonzero(~np.isfinite(arr.reshape(len(arr), -1)).all(axis=1))[0])
+                raise InvalidInputError(f"{name}: non-finite value at particle {bad}")
+            setattr(self, name, arr)
         n = self.pos.shape[0]
-        self.vol0 = np.ascontiguousarray(self.vol0, dtype=np.float64).reshape(-1)
-        self.half0 = np.ascontiguousarray(self.half0, dtype=np.float64).reshape(-1, 2)
         if self.vol0.shape != (n,) or self.half0.shape != (n, 2):
             raise InvalidInputError(
                 f"ParticleSet: pos {self.pos.shape}, vol0 {self.vol0.shape} and "
                 f"half0 {self.half0.shape} disagree on the particle count")
+        if n and not (self.vol0 > 0).all():
+            bad = int(np.flatnonzero(~(self.vol0 > 0))[0])
+            raise InvalidInputError(f"vol0: initial volumes must be > 0, got {self.vol0[bad]!r} "
+                                    f"at particle {bad}")
+        if n and not (self.half0 >= 0).all():
+            bad = int(np.flatnonzero(~(self.half0 >= 0).all(axis=1))[0])
+            raise InvalidInputError(f"half0: half-sizes must be >= 0, got "
+                                    f"{self.half0[bad].tolist()} at particle {bad}")
 
     def __len__(self):
         return self.pos.shape[0]

@@ -7,7 +7,8 @@ stress space, in the seed's convention (tension positive, sigma_1 <= sigma_2
 """
 import numpy as np
 
-from ._core import InvalidInputError, _check, as_f64, c_double_ptr, context, ffi, lib
+from ._core import (InvalidInputError, NonFiniteError, _check, as_f64, as_real, c_double_ptr,
+                    context, ffi, lib)
 
 __all__ = ["mohr_coulomb_return", "REGIONS"]
 
@@ -47,6 +48,9 @@ def mohr_coulomb_return(stress, E, nu, c, phi, psi):
     InvalidInputError
         Bad shape, non-symmetric or non-finite stress, or a parameter out of
         range (the message names it).
+    NonFiniteError
+        A returned stress is not finite (trial stresses near the largest
+        double overflow); ``.particle`` is the index of the first such point.
     """
     arr = as_f64(stress, name="stress")
     single = arr.shape == (3, 3)
@@ -62,10 +66,18 @@ def mohr_coulomb_return(stress, E, nu, c, phi, psi):
     n = arr.shape[0]
     out = np.empty_like(arr)
     region = np.empty(n, dtype=np.int32)
+    prm = [as_real(v, name) for v, name in ((E, "E"), (nu, "nu"), (c, "c"), (phi, "phi"),
+                                             (psi, "psi"))]
     ctx = context()
-    _check(lib.mpm_mc_return(ctx, n, c_double_ptr(arr), float(E), float(nu), float(c),
-                             float(phi), float(psi), c_double_ptr(out),
+    _check(lib.mpm_mc_return(ctx, n, c_double_ptr(arr), *prm, c_double_ptr(out),
                              ffi.from_buffer("int32_t[]", region)), ctx)
+    bad = ~np.isfinite(out.reshape(n, 9)).all(axis=1)
+    if bad.any():
+        p = int(np.flatnonzero(bad)[0])
+        raise NonFiniteError(lib.MPM_ENONFINITE,
+                             f"mohr_coulomb_return: the returned stress of point {p} is not "
+                             f"finite (trial principal stresses {np.linalg.eigvalsh(arr[p])} Pa; "
+                             f"stresses this large overflow the return)", particle=p)
     if single:
         return out[0], region.reshape(())
     return out, region

@@ -3,8 +3,8 @@ import warnings
 
 import numpy as np
 
-from ._core import (InvalidInputError, _check, as_f64, c_double_ptr,
-                    context, error_from, ffi, lib, make_view)
+from ._core import (InvalidInputError, MpmError, _check, as_count, as_f64, as_number,
+                    as_real, c_double_ptr, context, error_from, ffi, lib, make_view)
 from .contact import DETECT, MAX_BODIES, NORMALS, Contact
 from .geometry import ParticleSet
 from .grid import Grid, interp_name, parse_interp, parse_scheme, scheme_name
@@ -48,34 +48,36 @@ def _solver_spec(d):
     if unknown:
         raise InvalidInputError(f"solver: unknown parameter(s) {', '.join(sorted(unknown))}")
     s = ffi.new("mpm_solver_spec *")
+    for key in ("interp", "scheme"):
+        if not isinstance(d[key], str):
+            raise InvalidInputError(f"{key}: expected a name, got {d[key]!r}")
     s.interp, s.gauss_n = parse_interp(d["interp"])
     s.scheme = parse_scheme(d["scheme"])
     d = dict(d)
-    courant = d.get("courant", 0.3 if d["dt"] == "auto" else 0.0)
-    if d["dt"] == "auto":
+    auto = isinstance(d["dt"], str) and d["dt"] == "auto"
+    if isinstance(d["dt"], str) and not auto:
+        raise InvalidInputError(f"dt: expected a number or 'auto', got {d['dt']!r}")
+    courant = as_real(d.get("courant", 0.3 if auto else 0.0), "courant")
+    if auto:
         # automatic time step: dt_max bounds it
-        d["dt"] = DT_UNBOUNDED if d.get("dt_max") is None else d["dt_max"]
-        if not float(courant) > 0:
-            raise InvalidInputError(f"courant: dt = 'auto' needs a Courant number > 0, got {courant!r}")
+        d["dt"] = DT_UNBOUNDED if d.get("dt_max") is None else \
+            as_number(d["dt_max"], "dt_max", strict=True)
+        if not courant > 0:
+            raise InvalidInputError(f"courant: dt = 'auto' needs a Courant number > 0, "
+                                    f"got {d.get('courant')!r}")
     elif d.get("dt_max") is not None:
         raise InvalidInputError("dt_max: only with dt = 'auto'")
-    try:
-        s.courant = float(courant)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"courant: expected a number, got {courant!r}") from None
+    s.courant = courant
     for key in ("dt", "pic", "damping", "mass_tol"):
-        try:
-            setattr(s, key, float(d[key]))
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"{key}: expected a number, got {d[key]!r}") from None
-    g = np.asarray(d["gravity"], dtype=np.float64)
-    if g.shape != (2,):
+        setattr(s, key, as_real(d[key], key))
+    try:
+        g = np.asarray(d["gravity"], dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        g = None
+    if g is None or g.shape != (2,):
         raise InvalidInputError(f"gravity: expected (gx, gy), got {d['gravity']!r}")
-    s.gravity[0], s.gravity[1] = float(g[0]), float(g[1])
-    t = d["threads"]
-    if int(t) != t or int(t) < 0:
-        raise InvalidInputError(f"threads: expected an integer >= 0, got {t!r}")
-    s.threads = int(t)
+    s.gravity[0], s.gravity[1] = as_real(g[0], "gravity"), as_real(g[1], "gravity")
+    s.threads = as_count(d["threads"], "threads", maximum=1024)
     return s
 
 
@@ -95,10 +97,18 @@ def _per_particle(value, pos, ncomp, name):
         return np.zeros((n, ncomp))
     if callable(value):
         value = value(pos.copy())
-    arr = np.asarray(value, dtype=np.float64)
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise InvalidInputError(f"{name}: cannot convert to float64 ({exc})") from None
     if arr.shape == (ncomp,):
         arr = np.broadcast_to(arr, (n, ncomp))
-    return as_f64(arr, (n, ncomp), name)
+    arr = as_f64(arr, (n, ncomp), name)
+    if not np.isfinite(arr).all():
+        bad = int(np.flatnonzero(~np.isfinite(arr).all(axis=1))[0])
+        raise InvalidInputError(f"{name}: non-finite value for particle {bad} of the set: "
+                                f"{arr[bad].tolist()}")
+    return arr
 
 
 class Scene:
@@ -144,15 +154,17 @@ class Scene:
         if not isinstance(grid, Grid):
             raise InvalidInputError(f"grid: expected a pympm.Grid, got {type(grid).__name__}")
         self.grid = grid
+        try:
+            gravity = tuple(gravity)
+        except TypeError:
+            raise InvalidInputError(f"gravity: expected (gx, gy), got {gravity!r}") from None
         self.solver = {"interp": interp, "scheme": scheme, "dt": dt, "pic": pic,
-                       "gravity": tuple(gravity), "damping": damping,
+                       "gravity": gravity, "damping": damping,
                        "mass_tol": mass_tol, "threads": threads, "dt_max": dt_max}
         if courant is not None:
             self.solver["courant"] = courant
         _solver_spec(self.solver)  # names and types now, ranges in build()
-        if int(n_state) != n_state or n_state < 0:
-            raise InvalidInputError(f"n_state: expected an integer >= 0, got {n_state!r}")
-        self.n_state = int(n_state)
+        self.n_state = as_count(n_state, "n_state", maximum=64)
         self.materials = []
         self.bodies = []
         if contact is not None and not isinstance(contact, Contact):
@@ -201,8 +213,7 @@ class Scene:
             mid = int(material)
         else:
             raise InvalidInputError(f"material: unknown material {material!r}")
-        if int(body) != body or not 0 <= int(body) < MAX_BODIES:
-            raise InvalidInputError(f"body: expected an integer in 0..{MAX_BODIES - 1}, got {body!r}")
+        body = as_count(body, "body", maximum=MAX_BODIES - 1)
         vel = _per_particle(velocity, particles.pos, 2, "velocity")
         sig = _per_particle(stress, particles.pos, 4, "stress")
         start = sum(len(b["particles"]) for b in self.bodies)
@@ -269,6 +280,27 @@ class Scene:
         return sim
 
 
+def run_counts(steps, every):
+    """``steps`` and ``every`` of a run, checked (integers >= 0, within int64);
+    the one check for the Python API and the ``[run]`` table of scene files."""
+    return as_count(steps, "steps"), as_count(every, "every")
+
+
+def _box(box):
+    """(x0, x1, y0, y1) [m] as a float64 array, finite, or InvalidInputError."""
+    try:
+        b = np.ascontiguousarray(box, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError, OverflowError):
+        b = None
+    if b is None or b.size != 4 or not np.isfinite(b).all():
+        raise InvalidInputError(f"box: expected four finite numbers (x0, x1, y0, y1), got {box!r}")
+    return b
+
+
+def _region_id(rid):
+    return as_count(rid, "id", maximum=2 ** 31 - 1)
+
+
 @ffi.def_extern(error=1)
 def _pympm_run_callback(user, step, time):
     """C -> Python trampoline for mpm_run_spec.callback (never raises)."""
@@ -306,9 +338,12 @@ class _Runner:
         if self.every and done % self.every == 0:
             if self.writer is not None:
                 self.writer.write(self.sim)
-            if self.callback is not None and self.callback(self.sim, step, time):
-                self.stopped = True
-                return 1
+            if self.callback is not None:
+                stop = self.callback(self.sim, step, time)
+                self.sim._validate_after_callback(step)
+                if stop:
+                    self.stopped = True
+                    return 1
         return 0
 
 
@@ -373,11 +408,10 @@ class Simulation:
         ``body`` (0..31), e.g. to split a continuum between runs.  With
         contact the new body gets its own nodal field from the next step,
         after the existing bodies in the hierarchy unless the order names it."""
-        if int(body) != body or not 0 <= int(body) < MAX_BODIES:
-            raise InvalidInputError(f"body: expected an integer in 0..{MAX_BODIES - 1}, got {body!r}")
+        body = as_count(body, "body", maximum=MAX_BODIES - 1)
         view = self._field("body", writeable=True)[0]
         try:
-            view[index] = int(body)
+            view[index] = body
         except (IndexError, TypeError, ValueError) as exc:
             raise InvalidInputError(f"index: cannot select particles with {index!r}: {exc}") from None
 
@@ -453,7 +487,7 @@ class Simulation:
         if name not in GRID_FIELDS:
             raise InvalidInputError(f"name: unknown grid field {name!r} "
                                     f"(known: {', '.join(GRID_FIELDS)})")
-        b = -1 if body is None else int(body)
+        b = -1 if body is None else as_count(body, "body", minimum=-1, maximum=MAX_BODIES - 1)
         if not -1 <= b < MAX_BODIES or (b >= 0 and name == "fint"):
             raise InvalidInputError(f"body: {body!r} is not a body id in 0..{MAX_BODIES - 1}"
                                     + (" ('fint' is whole-scene only)" if name == "fint" else ""))
@@ -504,8 +538,8 @@ class Simulation:
         return int(lib.mpm_sim_step(self._ptr))
 
     def set_time(self, time, step):
-        """Reset the clock (time [s], step count)."""
-        lib.mpm_sim_set_time(self._ptr, float(time), int(step))
+        """Reset the clock (time [s], finite; step count, an integer >= 0)."""
+        lib.mpm_sim_set_time(self._ptr, as_real(time, "time"), as_count(step, "step"))
 
     @property
     def grid(self):
@@ -527,6 +561,16 @@ class Simulation:
         unknown = set(changes) - set(SOLVER_KEYS)
         if unknown:
             raise InvalidInputError(f"set_solver: unknown parameter(s) {', '.join(sorted(unknown))}")
+        if "dt" in changes and "courant" not in changes:
+            # switching between a fixed and the automatic time step: the
+            # Courant number (and bound) of the old mode do not carry over
+            if isinstance(changes["dt"], str) and changes["dt"] == "auto":
+                if d["dt"] != "auto":
+                    del d["courant"]  # the default of dt = "auto"
+            elif d["dt"] == "auto":
+                d["courant"] = 0.0
+                if "dt_max" not in changes:
+                    d["dt_max"] = None
         d.update(changes)
         _check(lib.mpm_sim_set_solver(self._ctx, self._ptr, _solver_spec(d)), self._ctx)
 
@@ -547,6 +591,17 @@ class Simulation:
         """Validate the particle data (``mpm_sim_check``)."""
         _check(lib.mpm_sim_check(self._ctx, self._ptr), self._ctx)
 
+    def _validate_after_callback(self, step):
+        """The particle fields a run callback may have written through the
+        views, checked before the next step uses them (``mpm_sim_validate``:
+        nothing derived at the start of the run is recomputed)."""
+        status = lib.mpm_sim_validate(self._ctx, self._ptr)
+        if status != lib.MPM_OK:
+            err = error_from(status, self._ctx)
+            err.message = f"after the run callback at step {step}: {err.message}"
+            err.args = (err.message,)
+            raise err
+
     def map(self):
         """Map particles to the grid without advancing (see :meth:`grid_field`)."""
         _check(lib.mpm_sim_map(self._ctx, self._ptr), self._ctx)
@@ -566,11 +621,13 @@ class Simulation:
         steps : int
             Number of steps of size ``solver["dt"]``.
         """
-        L = np.ascontiguousarray(L, dtype=np.float64).reshape(-1)
+        L = as_f64(L, name="L").reshape(-1)
         if L.size != 4:
-            raise InvalidInputError("drive: L must be a 2 x 2 array")
+            raise InvalidInputError("L: must be a 2 x 2 array")
+        if not np.isfinite(L).all():
+            raise InvalidInputError(f"L: non-finite component {L.tolist()}")
         _check(lib.mpm_sim_drive(self._ctx, self._ptr, ffi.from_buffer("double[]", L),
-                                 int(steps)), self._ctx)
+                                 as_count(steps, "steps")), self._ctx)
 
     def add_velocity_region(self, box, vx=None, vy=None):
         """Prescribe nodal velocities inside a box (footing, loading plate, moving wall).
@@ -593,16 +650,15 @@ class Simulation:
             Region id for :meth:`set_velocity_region` and
             :meth:`velocity_region_reaction`.
         """
-        b = np.ascontiguousarray(box, dtype=np.float64).reshape(-1)
-        if b.size != 4:
-            raise InvalidInputError(f"box: expected (x0, x1, y0, y1), got {box!r}")
+        b = _box(box)
         mask = (1 if vx is not None else 0) | (2 if vy is not None else 0)
         if mask == 0:
             raise InvalidInputError("add_velocity_region: give vx, vy or both")
         rid = ffi.new("int *")
         _check(lib.mpm_sim_add_velocity_region(
             self._ctx, self._ptr, ffi.from_buffer("double[]", b), mask,
-            float(vx) if vx is not None else 0.0, float(vy) if vy is not None else 0.0, rid),
+            as_real(vx, "vx") if vx is not None else 0.0,
+            as_real(vy, "vy") if vy is not None else 0.0, rid),
             self._ctx)
         self._vregion_mask = getattr(self, "_vregion_mask", {})
         self._vregion_mask[int(rid[0])] = mask
@@ -614,7 +670,7 @@ class Simulation:
         Give a value for each component the region prescribes and None for
         each it leaves free.
         """
-        mask = getattr(self, "_vregion_mask", {}).get(int(id))
+        mask = getattr(self, "_vregion_mask", {}).get(_region_id(id))
         if mask is None:
             raise InvalidInputError(f"id: unknown velocity region {id!r}")
         for bit, name, val in ((1, "vx", vx), (2, "vy", vy)):
@@ -623,16 +679,14 @@ class Simulation:
             if val is not None and not mask & bit:
                 raise InvalidInputError(f"{name}: region {id} leaves it free")
         _check(lib.mpm_sim_set_velocity_region(
-            self._ctx, self._ptr, int(id), float(vx) if vx is not None else 0.0,
-            float(vy) if vy is not None else 0.0), self._ctx)
+            self._ctx, self._ptr, int(id), as_real(vx, "vx") if vx is not None else 0.0,
+            as_real(vy, "vy") if vy is not None else 0.0), self._ctx)
 
     def move_velocity_region(self, id, box):
         """Move region ``id`` to ``box`` = (x0, x1, y0, y1) [m] (from the next step),
         e.g. to follow a footing as it settles; the box must hold a grid node."""
-        b = np.ascontiguousarray(box, dtype=np.float64).reshape(-1)
-        if b.size != 4:
-            raise InvalidInputError(f"box: expected (x0, x1, y0, y1), got {box!r}")
-        _check(lib.mpm_sim_move_velocity_region(self._ctx, self._ptr, int(id),
+        b = _box(box)
+        _check(lib.mpm_sim_move_velocity_region(self._ctx, self._ptr, _region_id(id),
                                                 ffi.from_buffer("double[]", b)), self._ctx)
 
     def velocity_region_reaction(self, id):
@@ -648,7 +702,7 @@ class Simulation:
             Force x, y per unit thickness [N/m].
         """
         out = np.zeros(2)
-        _check(lib.mpm_sim_velocity_region_reaction(self._ctx, self._ptr, int(id),
+        _check(lib.mpm_sim_velocity_region_reaction(self._ctx, self._ptr, _region_id(id),
                                                     ffi.from_buffer("double[]", out)),
                self._ctx)
         return out
@@ -714,11 +768,11 @@ class Simulation:
         UnstableError, InvalidInputError
             From the C core; ``.step`` and ``.particle`` say where.
         """
-        if int(steps) != steps or steps < 0:
-            raise InvalidInputError(f"steps: expected an integer >= 0, got {steps!r}")
-        if int(every) != every or every < 0:
-            raise InvalidInputError(f"every: expected an integer >= 0, got {every!r}")
-        steps, every = int(steps), int(every)
+        steps, every = run_counts(steps, every)
+        stop_ratio = as_number(stop_ratio, "stop_ratio")
+        max_energy_growth = as_number(max_energy_growth, "max_energy_growth")
+        if t_end is not None:
+            t_end = as_number(t_end, "t_end")
         if callback is not None and not callable(callback):
             raise InvalidInputError("callback: must be callable(sim, step, time)")
         if callback is not None and every == 0:
@@ -737,7 +791,12 @@ class Simulation:
         writer = RunWriter(output, self) if output is not None else None
         if snapshots is not None and writer is None:
             raise InvalidInputError("snapshots: needs output (the file to write them to)")
-        pending = sorted(float(t) for t in (snapshots or ()) if float(t) > self.time)
+        try:
+            times = [as_real(t, "snapshots") for t in (snapshots if snapshots is not None else ())]
+        except TypeError:
+            raise InvalidInputError(f"snapshots: expected a sequence of times [s], "
+                                    f"got {snapshots!r}") from None
+        pending = sorted(t for t in times if t > self.time)
         step0 = self.step
         c_every = every
         if bar is not None and every == 0:
@@ -767,6 +826,9 @@ class Simulation:
                 raise runner.exc
             if status == lib.MPM_EINTR and runner.stopped:
                 status = lib.MPM_OK
+            if status == lib.MPM_OK:
+                # the last step moved the particles after its bounds check
+                status = lib.mpm_sim_check_bounds(self._ctx, self._ptr)
             err = error_from(status, self._ctx) if status != lib.MPM_OK else None
             if writer is not None:
                 if err is not None or writer.last_step != self.step:
@@ -785,7 +847,7 @@ class Simulation:
         """Run to time ``t_end`` [s]; see :meth:`run`.  With a fixed dt:
         round((t_end - time) / dt) steps; with dt = "auto": until the time
         reaches t_end (the last step shortened)."""
-        t_end = float(t_end)
+        t_end = as_number(t_end, "t_end")
         if t_end < self.time:
             raise InvalidInputError(f"t_end: {t_end} is before the current time {self.time}")
         if self.solver["dt"] == "auto":
@@ -818,6 +880,8 @@ class Simulation:
         int
             Steps taken.
         """
+        tol = as_number(tol, "tol")
+        max_steps = as_count(max_steps, "max_steps")
         old = {"damping": self.solver["damping"], "pic": self.solver["pic"]}
         self.set_solver(damping=damping, pic=pic)
         try:
