@@ -222,7 +222,7 @@ def as_f64(a, shape=None, name="array"):
     """
     try:
         arr = np.ascontiguousarray(a, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidInputError(f"{name}: cannot convert to float64 ({exc})") from None
     if shape is not None:
         ok = arr.ndim == len(shape) and all(

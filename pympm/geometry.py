@@ -53,10 +53,12 @@ class ParticleSet:
                 raise InvalidInputError(f"{name}: non-finite value at particle {bad}")
             setattr(self, name, arr)
         n = self.pos.shape[0]
-        if self.vol0.shape != (n,) or self.half0.shape != (n, 2):
-            raise InvalidInputError(
-                f"ParticleSet: pos {self.pos.shape}, vol0 {self.vol0.shape} and "
-                f"half0 {self.half0.shape} disagree on the particle count")
+        for name, want in (("vol0", (n,)), ("half0", (n, 2))):
+            if getattr(self, name).shape != want:
+                raise InvalidInputError(
+                    f"{name}: expected shape {want}, one row per particle of pos "
+                    f"{self.pos.shape}, got {getattr(self, name).shape} (the sets disagree "
+                    f"on the particle count)")
         if n and not (self.vol0 > 0).all():
             bad = int(np.flatnonzero(~(self.vol0 > 0))[0])
             raise InvalidInputError(f"vol0: initial volumes must be > 0, got {self.vol0[bad]!r} "

@@ -3,7 +3,7 @@ import warnings
 
 import numpy as np
 
-from ._core import (InvalidInputError, MpmError, _check, as_count, as_f64, as_number,
+from ._core import (INT64_MAX, InvalidInputError, _check, as_count, as_f64, as_number,
                     as_real, c_double_ptr, context, error_from, ffi, lib, make_view)
 from .contact import DETECT, MAX_BODIES, NORMALS, Contact
 from .geometry import ParticleSet
@@ -153,6 +153,8 @@ class Scene:
                  courant=None, dt_max=None):
         if not isinstance(grid, Grid):
             raise InvalidInputError(f"grid: expected a pympm.Grid, got {type(grid).__name__}")
+        as_count(grid.nx, "nx", minimum=1)  # the C core takes int64
+        as_count(grid.ny, "ny", minimum=1)
         self.grid = grid
         try:
             gravity = tuple(gravity)
@@ -412,7 +414,7 @@ class Simulation:
         view = self._field("body", writeable=True)[0]
         try:
             view[index] = body
-        except (IndexError, TypeError, ValueError) as exc:
+        except (IndexError, TypeError, ValueError, OverflowError) as exc:
             raise InvalidInputError(f"index: cannot select particles with {index!r}: {exc}") from None
 
     def contact_stats(self):
@@ -484,7 +486,7 @@ class Simulation:
         i + pad, row j + pad; see :meth:`grid_nodes` for the coordinates.
         The view is refreshed by the next call.
         """
-        if name not in GRID_FIELDS:
+        if not isinstance(name, str) or name not in GRID_FIELDS:
             raise InvalidInputError(f"name: unknown grid field {name!r} "
                                     f"(known: {', '.join(GRID_FIELDS)})")
         b = -1 if body is None else as_count(body, "body", minimum=-1, maximum=MAX_BODIES - 1)
@@ -853,7 +855,9 @@ class Simulation:
         if self.solver["dt"] == "auto":
             return self.run(10 ** 12, t_end=t_end, **kwargs)
         dt = self.solver["dt"]
-        steps = int(round((t_end - self.time) / dt))
+        steps = round((t_end - self.time) / dt)
+        if steps > INT64_MAX:
+            raise InvalidInputError(f"t_end: {t_end} s is more than 2^63 steps of {dt} s away")
         return self.run(steps, **kwargs)
 
     @property

@@ -178,7 +178,7 @@ def test_d7_particle_set_shapes_are_checked_never_reshaped():
         pympm.ParticleSet(ps.pos, ps.vol0, ps.half0.T)
     with pytest.raises(pympm.InvalidInputError, match=r"vol0: expected shape \(n,\)"):
         pympm.ParticleSet(ps.pos, ps.vol0[:, None], ps.half0)
-    with pytest.raises(pympm.InvalidInputError, match="disagree"):
+    with pytest.raises(pympm.InvalidInputError, match="vol0: expected shape.*disagree"):
         pympm.ParticleSet(ps.pos, ps.vol0[1:], ps.half0)
     with pytest.raises(pympm.InvalidInputError, match="vol0: initial volumes must be > 0"):
         pympm.ParticleSet(ps.pos, -ps.vol0, ps.half0)
@@ -328,3 +328,12 @@ def test_cli_prints_one_line_for_bad_toml(tmp_path):
                        capture_output=True, text=True, env=env, timeout=60)
     assert r.returncode == 1
     assert r.stderr.count("\n") == 1 and "grid.bc: expected a table" in r.stderr
+
+
+def test_grid_counts_beyond_int64_are_named():
+    with pytest.raises(pympm.InvalidInputError, match="^nx:"):
+        pympm.Scene(pympm.Grid(h=0.1, nx=BIG, ny=12), dt=1e-3)
+    d = scene_dict()
+    d["grid"]["ny"] = BIG
+    with pytest.raises(pympm.InvalidInputError, match="^ny:"):
+        scene_from_dict(d)
