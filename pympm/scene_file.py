@@ -4,6 +4,7 @@
 
     [grid]      origin = [0, 0], h, nx, ny
     [grid.bc]   xmin/xmax/ymin/ymax (or left/right/bottom/top) = "free"|"fixed"|"slip"|"friction"
+                (a table naming at least one side; without it every side is free)
     [grid.wall_mu]  side = friction coefficient of a "friction" side
     [solver]    interp, scheme, dt, pic, gravity, damping, mass_tol, threads
     [[material]] name, kind = "elastic", E, nu, rho
@@ -17,7 +18,9 @@
                 (without [contact], one shared field)
     [run]       t_end or steps, every, output, stop_ratio, max_energy_growth
 
-Unknown keys raise InvalidInputError naming the key.
+Unknown keys raise InvalidInputError naming the key; so do values of the wrong
+type or out of range (the [run] numbers are checked as ``Simulation.run``
+checks its arguments).
 """
 import contextlib
 import tomllib

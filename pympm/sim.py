@@ -775,6 +775,11 @@ class Simulation:
         max_energy_growth = as_number(max_energy_growth, "max_energy_growth")
         if t_end is not None:
             t_end = as_number(t_end, "t_end")
+        try:
+            times = [as_real(t, "snapshots") for t in (snapshots if snapshots is not None else ())]
+        except TypeError:
+            raise InvalidInputError(f"snapshots: expected a sequence of times [s], "
+                                    f"got {snapshots!r}") from None
         if callback is not None and not callable(callback):
             raise InvalidInputError("callback: must be callable(sim, step, time)")
         if callback is not None and every == 0:
@@ -793,11 +798,6 @@ class Simulation:
         writer = RunWriter(output, self) if output is not None else None
         if snapshots is not None and writer is None:
             raise InvalidInputError("snapshots: needs output (the file to write them to)")
-        try:
-            times = [as_real(t, "snapshots") for t in (snapshots if snapshots is not None else ())]
-        except TypeError:
-            raise InvalidInputError(f"snapshots: expected a sequence of times [s], "
-                                    f"got {snapshots!r}") from None
         pending = sorted(t for t in times if t > self.time)
         step0 = self.step
         c_every = every

@@ -209,7 +209,7 @@ def test_d9_snapshot_times_are_checked(tmp_path, snaps):
     sim = small_sim()
     with pytest.raises(pympm.InvalidInputError, match="^snapshots:"):
         sim.run(2, output=tmp_path / "run.h5", snapshots=snaps)
-    assert sim.step == 0
+    assert sim.step == 0 and not (tmp_path / "run.h5").exists()
 
 
 # ------------------------------------------------------------------ grid size
