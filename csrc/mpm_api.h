@@ -224,7 +224,9 @@ mpm_status mpm_sim_grid_field(mpm_sim *sim, int field, double **ptr, int64_t *nc
                               int64_t *stride, int64_t *nxn, int64_t *nyn, int64_t *pad);
 
 /* Check the particle data (positive mass and volume, valid material ids,
- * positions inside the box, det F > 0, finite values).  Run does this too.
+ * positions inside the box, det F > 0, finite velocity, F, stress and state
+ * variables) and derive from it what the steps use (the light-node mass
+ * threshold).  Run does this at its start.
  * @return MPM_OK, MPM_EINVAL, MPM_EBOUNDS, MPM_EJACOBIAN, MPM_ENONFINITE. */
 mpm_status mpm_sim_check(mpm_ctx *ctx, mpm_sim *sim);
 
