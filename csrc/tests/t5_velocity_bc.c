@@ -6,7 +6,7 @@
 
 #include <string.h>
 
-static double total_mass(mpm_sim *s)
+static double total_mass(mpm_ctx *ctx, mpm_sim *s)
 {
     double *mass;
     int64_t nc, st;
@@ -29,7 +29,7 @@ static void driven(mpm_ctx *ctx, int interp)
     CHECK(s != NULL, "alloc: %s", mpm_ctx_errmsg(ctx));
     if (!s) return;
     const int64_t n = mpm_sim_particle_count(s);
-    const double M = total_mass(s);
+    const double M = total_mass(ctx, s);
     double *pos, *vel;
     int64_t nc, st;
     int dt;
@@ -112,7 +112,7 @@ static void static_load(mpm_ctx *ctx)
     mpm_sim *s = resting(ctx, 10, 10, 1, &id);
     CHECK(s != NULL, "alloc: %s", mpm_ctx_errmsg(ctx));
     if (!s) return;
-    const double W = total_mass(s) * 9.81;
+    const double W = total_mass(ctx, s) * 9.81;
     mpm_run_spec r = {6000, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
     CHECK_OK(ctx, mpm_sim_run(ctx, s, &r, NULL));
     double R[2];
