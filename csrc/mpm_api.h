@@ -406,3 +406,18 @@ mpm_status mpm_sim_move_velocity_region(mpm_ctx *ctx, mpm_sim *sim, int id, cons
  * @return MPM_OK, MPM_EINVAL (unknown id, NULL output). */
 mpm_status mpm_sim_velocity_region_reaction(mpm_ctx *ctx, const mpm_sim *sim, int id,
                                             double out[2]);
+
+/* ------------------------------------------------------------ checkpoint */
+/* Everything a run needs to continue bit for bit (settings, materials,
+ * particles, the tile listing that fixes the summation order, velocity
+ * regions, contact with the bodies created by the dilation cut-off, time
+ * and step) as one byte buffer, read back by the same build: the size in
+ * bytes; write into a buffer of exactly that size; read into a new
+ * simulation (threads >= 0 replaces the stored thread count: results do
+ * not depend on it).
+ * @return MPM_OK, MPM_EINVAL (wrong size, not a checkpoint of this build),
+ * MPM_ENOMEM. */
+mpm_status mpm_sim_checkpoint_size(mpm_ctx *ctx, const mpm_sim *sim, int64_t *nbytes);
+mpm_status mpm_sim_checkpoint_write(mpm_ctx *ctx, const mpm_sim *sim, void *buf, int64_t nbytes);
+mpm_status mpm_sim_checkpoint_read(mpm_ctx *ctx, const void *buf, int64_t nbytes, int threads,
+                                   mpm_sim **out);

@@ -17,7 +17,7 @@ __version__ = "0.1.0"
 from ._core import (BoundsError, ConvergenceError, InvalidInputError, JacobianError,
                     MpmError, NonFiniteError, OutOfMemoryError, OutputError,
                     RunInterrupted, UnstableError, ffi, lib)
-from . import geometry, io
+from . import checkpoint, geometry, io
 from .contact import Contact
 from .geometry import ParticleSet
 from .grid import Grid, interp_weights

@@ -1,4 +1,6 @@
 """Scenes (what to simulate) and Simulations (the C state and its views)."""
+import math
+import os
 import warnings
 
 import numpy as np
@@ -317,10 +319,12 @@ def _pympm_run_callback(user, step, time):
 class _Runner:
     """State of one mpm_sim_run call as seen by the callback."""
 
-    def __init__(self, sim, step0, total, callback, every, bar, writer, snapshots=()):
+    def __init__(self, sim, step0, total, callback, every, bar, writer, snapshots=(),
+                 checkpoint=None, checkpoint_every=0):
         self.sim, self.step0, self.total = sim, step0, total
         self.callback, self.every, self.bar, self.writer = callback, every, bar, writer
         self.snapshots = list(snapshots)  # times still to write, ascending [s]
+        self.checkpoint, self.checkpoint_every = checkpoint, checkpoint_every
         self.exc = None
         self.stopped = False
 
@@ -328,6 +332,9 @@ class _Runner:
         done = step - self.step0
         if self.bar is not None:
             self.bar.update(done, time)
+        if self.checkpoint_every and step % self.checkpoint_every == 0:
+            from .checkpoint import save
+            save(self.sim, self.checkpoint)
         if self.snapshots and self.writer is not None:
             # the first state at or past each requested time (the callback
             # runs every step while snapshot times are pending)
@@ -731,7 +738,8 @@ class Simulation:
         lib.mpm_sim_timing_reset(self._ptr)
 
     def run(self, steps, every=0, callback=None, progress=None, stop_ratio=0.0,
-            max_energy_growth=0.0, output=None, t_end=None, snapshots=None):
+            max_energy_growth=0.0, output=None, t_end=None, snapshots=None, checkpoint=None,
+            checkpoint_every=0):
         """Advance ``steps`` time steps.
 
         Parameters
@@ -762,6 +770,12 @@ class Simulation:
             With ``output``: also write the first state at or after each of
             these times [s] (e.g. the figure times of a report), besides the
             ``every``-step ones.
+        checkpoint : str or path-like, optional
+            Checkpoint file (:mod:`pympm.checkpoint`), rewritten atomically
+            at every step number divisible by ``checkpoint_every`` and at the
+            end of the run; :meth:`resume` continues from it bit for bit.
+        checkpoint_every : int, default 0
+            Steps between checkpoints (0: only at the end).
 
         Returns
         -------
@@ -784,6 +798,11 @@ class Simulation:
         except TypeError:
             raise InvalidInputError(f"snapshots: expected a sequence of times [s], "
                                     f"got {snapshots!r}") from None
+        checkpoint_every = as_count(checkpoint_every, "checkpoint_every")
+        if checkpoint is None and checkpoint_every:
+            raise InvalidInputError("checkpoint: checkpoint_every needs the checkpoint file")
+        if checkpoint is not None:
+            checkpoint = os.fspath(checkpoint)
         if callback is not None and not callable(callback):
             raise InvalidInputError("callback: must be callable(sim, step, time)")
         if callback is not None and every == 0:
@@ -811,12 +830,16 @@ class Simulation:
         if pending:
             c_every = 1  # the callback looks at every step while snapshots are pending
             # (the energy tests stay at `every`: check_every below)
-        runner = _Runner(self, step0, steps, callback, every, bar, writer, pending)
+        if checkpoint_every:
+            c_every = math.gcd(c_every, checkpoint_every)
+        runner = _Runner(self, step0, steps, callback, every, bar, writer, pending, checkpoint,
+                         checkpoint_every)
         handle = ffi.new_handle(runner)
         spec = ffi.new("mpm_run_spec *")
         spec.n_steps = steps
         spec.every = c_every
-        if c_every and (callback is not None or writer is not None or bar is not None):
+        if c_every and (callback is not None or writer is not None or bar is not None
+                        or checkpoint_every):
             spec.callback = lib._pympm_run_callback
             spec.user = handle
         spec.stop_ratio = float(stop_ratio)
@@ -842,6 +865,9 @@ class Simulation:
                     writer.write(self, status="ok" if err is None else type(err).__name__)
             if err is not None:
                 raise err
+            if checkpoint is not None:
+                from .checkpoint import save
+                save(self, checkpoint)
         finally:
             if bar is not None:
                 bar.close(self.step - step0, self.time)
@@ -849,6 +875,14 @@ class Simulation:
                 writer.close()
         del handle
         return int(done[0])
+
+    @classmethod
+    def resume(cls, checkpoint, threads=None):
+        """The simulation stored in a checkpoint file (``run(...,
+        checkpoint=...)``); running it on gives bit for bit the state of the
+        run that wrote it.  ``threads`` replaces the stored thread count."""
+        from .checkpoint import load
+        return load(checkpoint, threads=threads)
 
     def run_until(self, t_end, **kwargs):
         """Run to time ``t_end`` [s]; see :meth:`run`.  With a fixed dt:
