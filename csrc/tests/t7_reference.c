@@ -1,0 +1,295 @@
+/* The fast step against the plain reference step (reference_step.h): every
+ * particle field after every step, for every interpolation, every update
+ * scheme and 1 and 2 threads, on three scenes: an elastic block with a
+ * non-uniform initial velocity, deformation and stress under gravity
+ * between a slip, a fixed and a frictional wall; a Mohr-Coulomb block over
+ * an elastic layer that yields; and a block thrown onto another (two-body
+ * contact, Coulomb friction, each of the contact normal rules).
+ *
+ * Each scene has at least 4096 particles: below that the library runs on
+ * one thread whatever the solver asks (sim.c, MPM_SERIAL_BELOW).  A second
+ * copy on 2 threads is advanced one step per call as the first; a third,
+ * on 2 threads, takes all steps in one call (its tile sort is then skipped
+ * while no particle leaves its tile's slack) and is compared at the end. */
+#include "check.h"
+#include "reference_step.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#define TOL 1e-12
+
+enum { SC_ELASTIC, SC_MOHR_COULOMB, SC_CONTACT };
+static const char *scene_name[] = {"elastic", "mohr-coulomb", "contact"};
+
+/* Compared fields: position, velocity, stress, F, volume det(F) V0, state. */
+enum { CF_POS, CF_VEL, CF_STRESS, CF_F, CF_VOL, CF_STATE, CF_COUNT };
+static const char *cf_name[] = {"position", "velocity", "stress", "F", "volume", "state"};
+
+typedef struct {
+    double err;     /* max |lib - ref| / scale over the particles [-] */
+    int64_t p;      /* particle of the largest difference */
+    int step;       /* step after which it was seen */
+} worst;
+
+static ref_material scene_materials(int sc, int *nmat, ref_material mat[2])
+{
+    mat[0] = (ref_material){MPM_MAT_ELASTIC, 1.0e6, 0.3, 0.0, 0.0, 0.0};
+    mat[1] = (ref_material){MPM_MAT_MOHR_COULOMB, 1.0e6, 0.3, 1.0e3, 30.0, 5.0};
+    *nmat = sc == SC_MOHR_COULOMB ? 2 : 1;
+    return mat[0];
+}
+
+/* Fill particles [p0, p0 + cx cy 4) with a block of 2 x 2 points per cell from (x0, y0). */
+static int64_t fill_block(double *pos, double *mass, double *vol, double *half, int64_t n, int64_t p0,
+                          double h, double x0, double y0, int cx, int cy, double rho)
+{
+    const double d = 0.5 * h;
+    int64_t p = p0;
+    for (int j = 0; j < 2 * cy; j++)
+        for (int i = 0; i < 2 * cx; i++, p++) {
+            pos[p] = x0 + (i + 0.5) * d;
+            pos[n + p] = y0 + (j + 0.5) * d;
+            vol[p] = d * d;
+            mass[p] = rho * d * d;
+            half[p] = half[n + p] = 0.5 * d;
+        }
+    return p;
+}
+
+/* Scene sc with the solver spec v (interpolation, scheme, threads). */
+static mpm_sim *scene(mpm_ctx *ctx, int sc, const mpm_solver_spec *v, int normals)
+{
+    const double h = 0.05;
+    mpm_grid_spec g = {{0.0, 0.0}, h, 48, 40, {MPM_BC_SLIP, MPM_BC_FRICTION, MPM_BC_FIXED, MPM_BC_FREE},
+                       {0.0, 0.3, 0.0, 0.0}};
+    const int64_t n = sc == SC_CONTACT ? 40 * 18 * 4 + 20 * 16 * 4 : 32 * 32 * 4;
+    mpm_sim *s = NULL;
+    CHECK_OK(ctx, mpm_sim_alloc(ctx, &g, v, n, 3, &s));
+    if (!s) return NULL;
+    ref_material mat[2];
+    int nmat, id;
+    scene_materials(sc, &nmat, mat);
+    for (int k = 0; k < nmat; k++) {
+        const double prm[5] = {mat[k].E, mat[k].nu, mat[k].c, mat[k].phi, mat[k].psi};
+        CHECK_OK(ctx, mpm_sim_add_material(ctx, s, mat[k].kind, prm, mat[k].kind == MPM_MAT_ELASTIC ? 2 : 5, &id));
+    }
+    double *pos, *vel, *mass, *vol, *half, *F, *sig;
+    int32_t *matid, *body;
+    int64_t nc, st;
+    int dt;
+    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
+    mpm_sim_field(s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
+    mpm_sim_field(s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
+    mpm_sim_field(s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
+    mpm_sim_field(s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
+    mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
+    mpm_sim_field(s, MPM_FIELD_MATERIAL, (void **)&matid, &nc, &st, &dt);
+    mpm_sim_field(s, MPM_FIELD_BODY, (void **)&body, &nc, &st, &dt);
+    const double rho = 1800.0, gy = 9.81;
+    if (sc == SC_CONTACT) {
+        /* body 0 on the floor, at rest under its geostatic stress; body 1
+         * 0.3 h above it, thrown down and sideways */
+        const int64_t n0 = fill_block(pos, mass, vol, half, n, 0, h, 0.2, 0.0, 40, 18, rho);
+        fill_block(pos, mass, vol, half, n, n0, h, 0.7, 18 * h + 0.3 * h, 20, 16, rho);
+        for (int64_t p = 0; p < n; p++) {
+            body[p] = p >= n0;
+            if (p >= n0) {
+                vel[p] = 1.0 + 0.2 * sin(4.0 * pos[n + p]);
+                vel[n + p] = -2.0 + 0.3 * cos(3.0 * pos[p]);
+            } else {
+                sig[n + p] = -rho * gy * (18 * h - pos[n + p]);
+                sig[p] = sig[2 * n + p] = 0.4 * sig[n + p];
+            }
+        }
+        CHECK_OK(ctx, mpm_sim_contact_enable(ctx, s, normals));
+        CHECK_OK(ctx, mpm_sim_contact_friction(ctx, s, 0, 1, 0.3));
+        return s;
+    }
+    fill_block(pos, mass, vol, half, n, 0, h, 0.8, 0.0, 32, 32, rho);
+    if (sc == SC_ELASTIC) {
+        /* tile by tile in index order (a tile's particles consecutive): the
+         * USF update then takes the vectorised elastic path (p2g.c) */
+        int pad, tile;
+        mpm_grid_layout(&pad, &tile);
+        int64_t *key = malloc((size_t)n * sizeof(int64_t)), m = 0;
+        double *tmp = malloc(2 * (size_t)n * sizeof(double));
+        for (int64_t p = 0; p < n; p++) {
+            const int64_t tx = ((int64_t)floor(pos[p] / h) + pad) / tile;
+            const int64_t ty = ((int64_t)floor(pos[n + p] / h) + pad) / tile;
+            key[p] = (ty * 64 + tx) * n + p;
+        }
+        for (int64_t a = 1; a < n; a++) /* insertion sort on a nearly sorted key */
+            for (int64_t b = a; b > 0 && key[b - 1] > key[b]; b--) {
+                const int64_t t = key[b];
+                key[b] = key[b - 1];
+                key[b - 1] = t;
+            }
+        for (int64_t k = 0; k < n; k++) {
+            const int64_t p = key[k] % n;
+            tmp[k] = pos[p];
+            tmp[n + k] = pos[n + p];
+        }
+        memcpy(pos, tmp, 2 * (size_t)n * sizeof(double));
+        (void)m;
+        free(key);
+        free(tmp);
+    }
+    const double H = 32 * h;
+    for (int64_t p = 0; p < n; p++) {
+        const double x = pos[p], y = pos[n + p];
+        if (sc == SC_ELASTIC) {
+            /* a velocity field with shear, spin and stretch; into the
+             * frictional wall on the right */
+            vel[p] = 0.5 + 1.5 * sin(2.0 * y) + 0.8 * (y - 0.8);
+            vel[n + p] = -1.0 * cos(3.0 * x) - 0.6 * (x - 1.6);
+            F[p] = 1.0 + 0.05 * sin(3.0 * x);
+            F[n + p] = 0.15 * cos(2.0 * y);
+            F[2 * n + p] = 0.08 * sin(5.0 * y);
+            F[3 * n + p] = 1.0 - 0.04 * cos(4.0 * x);
+            sig[p] = -2.0e3 * (1.0 + sin(x + y));
+            sig[n + p] = -rho * gy * (H - y);
+            sig[2 * n + p] = -1.0e3;
+            sig[3 * n + p] = 5.0e2 * cos(2.0 * x);
+        } else {
+            /* geostatic stress with K0 = 0.2 (past yield at depth) and a
+             * shearing velocity; the lower quarter elastic */
+            matid[p] = y > 0.25 * H;
+            vel[p] = 1.5 * y / H;
+            vel[n + p] = -0.3 * sin(2.0 * x);
+            sig[n + p] = -rho * gy * (H - y);
+            sig[p] = sig[2 * n + p] = 0.2 * sig[n + p];
+        }
+    }
+    return s;
+}
+
+/* max |lib - ref| / scale per field, scale = max |ref| (or |lib|) over the
+ * particles; a field that is zero in both compares exactly. */
+static void compare(mpm_sim *s, const ref_sim *R, int step, worst w[CF_COUNT])
+{
+    const int64_t n = R->n;
+    double *pos, *vel, *F, *sig, *st;
+    int64_t nc, stride;
+    int dt;
+    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &stride, &dt);
+    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &stride, &dt);
+    mpm_sim_field(s, MPM_FIELD_F, (void **)&F, &nc, &stride, &dt);
+    mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &stride, &dt);
+    mpm_sim_field(s, MPM_FIELD_STATE, (void **)&st, &nc, &stride, &dt);
+    const double *lib[CF_COUNT] = {pos, vel, sig, F, NULL, st}, *ref[CF_COUNT] = {R->x, R->u, R->sig, R->F, NULL, R->st};
+    const int ncomp[CF_COUNT] = {2, 2, 4, 4, 1, R->nstate};
+    for (int f = 0; f < CF_COUNT; f++) {
+        double scale = 0.0, dmax = 0.0;
+        int64_t pmax = -1;
+        for (int64_t p = 0; p < n; p++)
+            for (int c = 0; c < ncomp[f]; c++) {
+                double a, b;
+                if (f == CF_VOL) {
+                    a = (F[p] * F[3 * n + p] - F[n + p] * F[2 * n + p]) * R->V0[p];
+                    b = (R->F[p] * R->F[3 * n + p] - R->F[n + p] * R->F[2 * n + p]) * R->V0[p];
+                } else {
+                    a = lib[f][c * n + p];
+                    b = ref[f][c * n + p];
+                }
+                scale = fmax(scale, fmax(fabs(a), fabs(b)));
+                if (!(fabs(a - b) <= dmax)) {
+                    dmax = fabs(a - b);
+                    pmax = p;
+                }
+            }
+        const double e = scale > 0.0 ? dmax / scale : dmax;
+        if (!(e <= w[f].err)) w[f] = (worst){e, pmax, step};
+    }
+}
+
+/* Bitwise identity of two library copies (the thread-count claim). */
+static int same_state(mpm_sim *a, mpm_sim *b)
+{
+    const int fld[5] = {MPM_FIELD_POS, MPM_FIELD_VEL, MPM_FIELD_F, MPM_FIELD_STRESS, MPM_FIELD_STATE};
+    for (int k = 0; k < 5; k++) {
+        void *pa, *pb;
+        int64_t nc, st;
+        int dt;
+        mpm_sim_field(a, fld[k], &pa, &nc, &st, &dt);
+        mpm_sim_field(b, fld[k], &pb, &nc, &st, &dt);
+        if (memcmp(pa, pb, (size_t)(nc * st) * sizeof(double)) != 0) return 0;
+    }
+    return 1;
+}
+
+static double worst_of(const worst w[CF_COUNT])
+{
+    double e = 0.0;
+    for (int f = 0; f < CF_COUNT; f++) e = fmax(e, w[f].err);
+    return e;
+}
+
+/* One scene, interpolation, scheme (and contact normals): the library on
+ * 1 and 2 threads against the reference after every step. */
+static void run_case(mpm_ctx *ctx, int sc, int interp, int q, int scheme, int normals, int steps,
+                     worst all[CF_COUNT])
+{
+    mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.05, {0.0, -9.81}, 0.0, 0.02, 1, 0.0};
+    mpm_sim *lib[3];
+    for (int k = 0; k < 3; k++) {
+        v.threads = k == 0 ? 1 : 2;
+        lib[k] = scene(ctx, sc, &v, normals);
+        if (!lib[k]) return;
+    }
+    ref_material mat[2];
+    int nmat;
+    scene_materials(sc, &nmat, mat);
+    ref_sim R;
+    ref_init(&R, ctx, lib[0], mat, nmat, sc == SC_CONTACT, normals, 0.3);
+    worst w[CF_COUNT];
+    memset(w, 0, sizeof w);
+    int identical = 1;
+    mpm_run_spec one = {1, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
+    for (int k = 1; k <= steps; k++) {
+        for (int c = 0; c < 2; c++) CHECK_OK(ctx, mpm_sim_run(ctx, lib[c], &one, NULL));
+        ref_step(&R);
+        for (int c = 0; c < 2; c++) compare(lib[c], &R, k, w);
+        identical &= same_state(lib[0], lib[1]);
+    }
+    mpm_run_spec whole = {steps, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
+    CHECK_OK(ctx, mpm_sim_run(ctx, lib[2], &whole, NULL));
+    compare(lib[2], &R, steps, w);
+    char tag[96];
+    snprintf(tag, sizeof tag, "%s, interp %d/%d, scheme %d, normals %d", scene_name[sc], interp, q, scheme,
+             normals);
+    CHECK(identical, "%s: 1 and 2 threads differ", tag);
+    for (int f = 0; f < CF_COUNT; f++) {
+        CHECK(w[f].err <= TOL, "%s: %s differs from the reference by %.3g (relative) at particle %lld after step %d",
+              tag, cf_name[f], w[f].err, (long long)w[f].p, w[f].step);
+        if (!(w[f].err <= all[f].err)) all[f] = w[f];
+    }
+    if (worst_of(w) > TOL) printf("  %s: worst %.3g\n", tag, worst_of(w));
+    ref_free(&R);
+    for (int k = 0; k < 3; k++) mpm_sim_free(lib[k]);
+}
+
+int main(void)
+{
+    mpm_ctx *ctx;
+    mpm_ctx_alloc(&ctx);
+    const int interps[6][2] = {{MPM_INTERP_MPM, 0}, {MPM_INTERP_UGIMP, 0}, {MPM_INTERP_GAUSS, 1},
+                               {MPM_INTERP_GAUSS, 2}, {MPM_INTERP_GAUSS, 3}, {MPM_INTERP_GAUSS, 4}};
+    const int steps[3] = {20, 30, 30};
+    for (int sc = 0; sc < 3; sc++) {
+        worst all[CF_COUNT];
+        memset(all, 0, sizeof all);
+        const int nnorm = sc == SC_CONTACT ? 2 : 1;
+        const int norms[2] = {MPM_NORMALS_HIERARCHY, MPM_NORMALS_COLOUR};
+        for (int i = 0; i < 6; i++)
+            for (int sch = 0; sch < 3; sch++)
+                for (int k = 0; k < nnorm; k++)
+                    run_case(ctx, sc, interps[i][0], interps[i][1], sch, norms[k], steps[sc], all);
+        printf("%s:", scene_name[sc]);
+        for (int f = 0; f < CF_COUNT; f++) printf(" %s %.2g", cf_name[f], all[f].err);
+        printf(" (largest relative difference over interpolations, schemes, threads, steps)\n");
+    }
+    mpm_ctx_free(ctx);
+    return check_report("t7_reference");
+}
