@@ -41,6 +41,7 @@ typedef struct {
     double *x, *u, *m, *V0, *l, *F, *sig, *st; /* position, velocity, mass, V0, half0, F, stress, state */
     int32_t *matid, *body;
     double m_light, tn_tol;
+    int64_t count[3];  /* light nodes with force dropped, plastic returns, corrected contact nodes */
     /* stencils of this step: ne[p] entries at [p * REF_MAXK ..] */
     int *ne;
     int64_t *sn;
@@ -312,6 +313,7 @@ static void ref_p2g(ref_sim *R, int with_force, int momentum_only)
             for (int c = 0; c < 2; c++) R->gp[2 * q + c] += w * m * R->u[c * n + p];
             if (momentum_only) continue;
             R->gm[q] += w * m;
+            if (R->nf < 2) continue;
             R->gg[2 * q] += m * R->sgx[p * REF_MAXK + k];
             R->gg[2 * q + 1] += m * R->sgy[p * REF_MAXK + k];
             R->gs[3 * q] += w * m * R->sig[p];
@@ -405,7 +407,7 @@ static void ref_contact(ref_sim *R, int stage)
         }
         const int rule = R->normals == MPM_NORMALS_INDEPENDENT || R->normals == MPM_NORMALS_DIFFERENCE
                              ? R->normals : MPM_NORMALS_HIERARCHY;
-        mpm_contact_node(k, m, v, gr, sig, mu, rule, R->tn_tol, cen, 0.0, NULL, R->v.dt);
+        R->count[2] += mpm_contact_node(k, m, v, gr, sig, mu, rule, R->tn_tol, cen, 0.0, NULL, R->v.dt) > 0;
         for (int c = 0; c < k; c++) {
             const int64_t q = REF_AT(who[c], nd);
             ref_box_bc(R, nd, v + 2 * c);
@@ -447,7 +449,7 @@ static void ref_grid_update(ref_sim *R)
             v0[c] = R->gp[2 * q + c] / m;
             double f = R->gf[2 * q + c];
             f -= alpha * fabs(f) * (v0[c] > 0.0 ? 1.0 : v0[c] < 0.0 ? -1.0 : 0.0);
-            if (m < R->m_light) f = 0.0;
+            if (m < R->m_light) f = 0.0, R->count[0] += c == 0;
             w[c] = v0[c] + dt * f / m;
         }
         if (!(m > 0.0)) continue;
@@ -507,6 +509,7 @@ static double ref_constitutive(ref_sim *R, int64_t p, const double L[4])
         assert(st == MPM_OK);
         (void)st;
         if (region != MPM_MC_ELASTIC) {
+            R->count[1]++;
             double ds[9], tr = 0.0, dev = 0.0;
             for (int c = 0; c < 9; c++) ds[c] = trial[c] - out[c];
             tr = ds[0] + ds[4] + ds[8];

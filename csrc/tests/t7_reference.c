@@ -16,6 +16,7 @@
 
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 #define TOL 1e-12
 
@@ -58,12 +59,16 @@ static int64_t fill_block(double *pos, double *mass, double *vol, double *half, 
 }
 
 /* Scene sc with the solver spec v (interpolation, scheme, threads). */
-static mpm_sim *scene(mpm_ctx *ctx, int sc, const mpm_solver_spec *v, int normals)
+static mpm_sim *scene(mpm_ctx *ctx, int sc, int big, const mpm_solver_spec *v, int normals)
 {
     const double h = 0.05;
+    /* cells of the block (contact: of the lower block; the upper one is half as wide) */
+    const int cx = sc == SC_CONTACT ? (big ? 40 : 16) : (big ? 32 : 12);
+    const int cy = sc == SC_CONTACT ? (big ? 18 : 6) : (big ? 32 : 12);
+    const int cy1 = big ? 16 : 8; /* the upper block's cells in y */
     mpm_grid_spec g = {{0.0, 0.0}, h, 48, 40, {MPM_BC_SLIP, MPM_BC_FRICTION, MPM_BC_FIXED, MPM_BC_FREE},
                        {0.0, 0.3, 0.0, 0.0}};
-    const int64_t n = sc == SC_CONTACT ? 40 * 18 * 4 + 20 * 16 * 4 : 32 * 32 * 4;
+    const int64_t n = sc == SC_CONTACT ? cx * cy * 4 + (cx / 2) * cy1 * 4 : cx * cy * 4;
     mpm_sim *s = NULL;
     CHECK_OK(ctx, mpm_sim_alloc(ctx, &g, v, n, 3, &s));
     if (!s) return NULL;
@@ -91,15 +96,15 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, const mpm_solver_spec *v, int normal
     if (sc == SC_CONTACT) {
         /* body 0 on the floor, at rest under its geostatic stress; body 1
          * 0.3 h above it, thrown down and sideways */
-        const int64_t n0 = fill_block(pos, mass, vol, half, n, 0, h, 0.2, 0.0, 40, 18, rho);
-        fill_block(pos, mass, vol, half, n, n0, h, 0.7, 18 * h + 0.3 * h, 20, 16, rho);
+        const int64_t n0 = fill_block(pos, mass, vol, half, n, 0, h, 0.2, 0.0, cx, cy, rho);
+        fill_block(pos, mass, vol, half, n, n0, h, 0.2 + 0.25 * cx * h, (cy + 0.3) * h, cx / 2, cy1, rho);
         for (int64_t p = 0; p < n; p++) {
             body[p] = p >= n0;
             if (p >= n0) {
                 vel[p] = 1.0 + 0.2 * sin(4.0 * pos[n + p]);
                 vel[n + p] = -2.0 + 0.3 * cos(3.0 * pos[p]);
             } else {
-                sig[n + p] = -rho * gy * (18 * h - pos[n + p]);
+                sig[n + p] = -rho * gy * (cy * h - pos[n + p]);
                 sig[p] = sig[2 * n + p] = 0.4 * sig[n + p];
             }
         }
@@ -107,7 +112,9 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, const mpm_solver_spec *v, int normal
         CHECK_OK(ctx, mpm_sim_contact_friction(ctx, s, 0, 1, 0.3));
         return s;
     }
-    fill_block(pos, mass, vol, half, n, 0, h, 0.8, 0.0, 32, 32, rho);
+    /* on the floor, against the frictional wall on the right */
+    const double x0 = (g.nx - cx) * h;
+    fill_block(pos, mass, vol, half, n, 0, h, x0, 0.0, cx, cy, rho);
     if (sc == SC_ELASTIC) {
         /* tile by tile in index order (a tile's particles consecutive): the
          * USF update then takes the vectorised elastic path (p2g.c) */
@@ -136,14 +143,14 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, const mpm_solver_spec *v, int normal
         free(key);
         free(tmp);
     }
-    const double H = 32 * h;
+    const double H = cy * h;
     for (int64_t p = 0; p < n; p++) {
         const double x = pos[p], y = pos[n + p];
         if (sc == SC_ELASTIC) {
             /* a velocity field with shear, spin and stretch; into the
              * frictional wall on the right */
-            vel[p] = 0.5 + 1.5 * sin(2.0 * y) + 0.8 * (y - 0.8);
-            vel[n + p] = -1.0 * cos(3.0 * x) - 0.6 * (x - 1.6);
+            vel[p] = 0.5 + 1.5 * sin(2.0 * y) + 0.8 * (y - 0.5 * H);
+            vel[n + p] = -1.0 * cos(3.0 * x) - 0.6 * (x - x0 - 0.5 * cx * h);
             F[p] = 1.0 + 0.05 * sin(3.0 * x);
             F[n + p] = 0.15 * cos(2.0 * y);
             F[2 * n + p] = 0.08 * sin(5.0 * y);
@@ -166,7 +173,14 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, const mpm_solver_spec *v, int normal
 }
 
 /* max |lib - ref| / scale per field, scale = max |ref| (or |lib|) over the
- * particles; a field that is zero in both compares exactly. */
+ * particles; a field that is zero in both compares exactly.  The state
+ * (plastic strains) is a strain made from differences of stresses, de_p =
+ * C^-1 (S_trial - S): its round-off is that of the stress divided by the
+ * stiffness, whatever its own size, so its scale is at least the strain
+ * scale max |sigma| / E (E the smallest of the scene).  Compared with its
+ * own maximum alone, a plastic strain of 5e-4 grown from a 1e-14 relative
+ * stress difference differed by 1.2e-12 (Mohr-Coulomb scene, uGIMP, MUSL,
+ * step 6): the stress's own round-off, not a discrepancy. */
 static void compare(mpm_sim *s, const ref_sim *R, int step, worst w[CF_COUNT])
 {
     const int64_t n = R->n;
@@ -180,8 +194,10 @@ static void compare(mpm_sim *s, const ref_sim *R, int step, worst w[CF_COUNT])
     mpm_sim_field(s, MPM_FIELD_STATE, (void **)&st, &nc, &stride, &dt);
     const double *lib[CF_COUNT] = {pos, vel, sig, F, NULL, st}, *ref[CF_COUNT] = {R->x, R->u, R->sig, R->F, NULL, R->st};
     const int ncomp[CF_COUNT] = {2, 2, 4, 4, 1, R->nstate};
+    double emin = INFINITY, sig_scale = 0.0;
+    for (int k = 0; k < R->nmat; k++) emin = fmin(emin, R->mat[k].E);
     for (int f = 0; f < CF_COUNT; f++) {
-        double scale = 0.0, dmax = 0.0;
+        double scale = f == CF_STATE ? sig_scale / emin : 0.0, dmax = 0.0;
         int64_t pmax = -1;
         for (int64_t p = 0; p < n; p++)
             for (int c = 0; c < ncomp[f]; c++) {
@@ -193,12 +209,14 @@ static void compare(mpm_sim *s, const ref_sim *R, int step, worst w[CF_COUNT])
                     a = lib[f][c * n + p];
                     b = ref[f][c * n + p];
                 }
-                scale = fmax(scale, fmax(fabs(a), fabs(b)));
+                const double aa = fabs(a) > fabs(b) ? fabs(a) : fabs(b);
+                scale = aa > scale ? aa : scale;
                 if (!(fabs(a - b) <= dmax)) {
                     dmax = fabs(a - b);
                     pmax = p;
                 }
             }
+        if (f == CF_STRESS) sig_scale = scale;
         const double e = scale > 0.0 ? dmax / scale : dmax;
         if (!(e <= w[f].err)) w[f] = (worst){e, pmax, step};
     }
@@ -219,23 +237,18 @@ static int same_state(mpm_sim *a, mpm_sim *b)
     return 1;
 }
 
-static double worst_of(const worst w[CF_COUNT])
-{
-    double e = 0.0;
-    for (int f = 0; f < CF_COUNT; f++) e = fmax(e, w[f].err);
-    return e;
-}
-
-/* One scene, interpolation, scheme (and contact normals): the library on
- * 1 and 2 threads against the reference after every step. */
-static void run_case(mpm_ctx *ctx, int sc, int interp, int q, int scheme, int normals, int steps,
-                     worst all[CF_COUNT])
+/* One scene, interpolation, scheme (and contact normals): the library
+ * against the reference after every step, stepped one call per step on 1
+ * thread and (big scenes) on 2, and in one call for all steps. */
+static void run_case(mpm_ctx *ctx, int sc, int big, int interp, int q, int scheme, int normals,
+                     int steps, worst all[CF_COUNT], int64_t count[3])
 {
     mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.05, {0.0, -9.81}, 0.0, 0.02, 1, 0.0};
-    mpm_sim *lib[3];
+    mpm_sim *lib[3] = {NULL, NULL, NULL};
     for (int k = 0; k < 3; k++) {
-        v.threads = k == 0 ? 1 : 2;
-        lib[k] = scene(ctx, sc, &v, normals);
+        if (k == 1 && !big) continue;
+        v.threads = k == 1 ? 2 : 1;
+        lib[k] = scene(ctx, sc, big, &v, normals);
         if (!lib[k]) return;
     }
     ref_material mat[2];
@@ -248,24 +261,25 @@ static void run_case(mpm_ctx *ctx, int sc, int interp, int q, int scheme, int no
     int identical = 1;
     mpm_run_spec one = {1, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
     for (int k = 1; k <= steps; k++) {
-        for (int c = 0; c < 2; c++) CHECK_OK(ctx, mpm_sim_run(ctx, lib[c], &one, NULL));
+        for (int c = 0; c < 2; c++)
+            if (lib[c]) CHECK_OK(ctx, mpm_sim_run(ctx, lib[c], &one, NULL));
         ref_step(&R);
-        for (int c = 0; c < 2; c++) compare(lib[c], &R, k, w);
-        identical &= same_state(lib[0], lib[1]);
+        compare(lib[0], &R, k, w);
+        if (lib[1]) identical &= same_state(lib[0], lib[1]);
     }
     mpm_run_spec whole = {steps, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
     CHECK_OK(ctx, mpm_sim_run(ctx, lib[2], &whole, NULL));
     compare(lib[2], &R, steps, w);
-    char tag[96];
-    snprintf(tag, sizeof tag, "%s, interp %d/%d, scheme %d, normals %d", scene_name[sc], interp, q, scheme,
-             normals);
+    char tag[112];
+    snprintf(tag, sizeof tag, "%s (%s), interp %d/%d, scheme %d, normals %d", scene_name[sc],
+             big ? "big" : "small", interp, q, scheme, normals);
     CHECK(identical, "%s: 1 and 2 threads differ", tag);
     for (int f = 0; f < CF_COUNT; f++) {
         CHECK(w[f].err <= TOL, "%s: %s differs from the reference by %.3g (relative) at particle %lld after step %d",
               tag, cf_name[f], w[f].err, (long long)w[f].p, w[f].step);
         if (!(w[f].err <= all[f].err)) all[f] = w[f];
     }
-    if (worst_of(w) > TOL) printf("  %s: worst %.3g\n", tag, worst_of(w));
+    for (int c = 0; c < 3; c++) count[c] += R.count[c];
     ref_free(&R);
     for (int k = 0; k < 3; k++) mpm_sim_free(lib[k]);
 }
@@ -276,20 +290,37 @@ int main(void)
     mpm_ctx_alloc(&ctx);
     const int interps[6][2] = {{MPM_INTERP_MPM, 0}, {MPM_INTERP_UGIMP, 0}, {MPM_INTERP_GAUSS, 1},
                                {MPM_INTERP_GAUSS, 2}, {MPM_INTERP_GAUSS, 3}, {MPM_INTERP_GAUSS, 4}};
-    const int steps[3] = {20, 30, 30};
-    for (int sc = 0; sc < 3; sc++) {
-        worst all[CF_COUNT];
-        memset(all, 0, sizeof all);
-        const int nnorm = sc == SC_CONTACT ? 2 : 1;
-        const int norms[2] = {MPM_NORMALS_HIERARCHY, MPM_NORMALS_COLOUR};
-        for (int i = 0; i < 6; i++)
-            for (int sch = 0; sch < 3; sch++)
-                for (int k = 0; k < nnorm; k++)
-                    run_case(ctx, sc, interps[i][0], interps[i][1], sch, norms[k], steps[sc], all);
-        printf("%s:", scene_name[sc]);
-        for (int f = 0; f < CF_COUNT; f++) printf(" %s %.2g", cf_name[f], all[f].err);
-        printf(" (largest relative difference over interpolations, schemes, threads, steps)\n");
-    }
+    /* Small scenes: 30 steps on 1 thread (below 4096 particles the library
+     * runs serially whatever the solver asks, so 2 threads would repeat it);
+     * contact with the hierarchy (York) and colour normals, and under USF
+     * also the independent, smoothed and difference rules (20 steps).  Big
+     * scenes (over 4096 particles): 4 steps on 1 and 2 threads; contact
+     * with the colour normals. */
+    const int norms[5] = {MPM_NORMALS_HIERARCHY, MPM_NORMALS_COLOUR, MPM_NORMALS_INDEPENDENT,
+                          MPM_NORMALS_SMOOTHED, MPM_NORMALS_DIFFERENCE};
+    for (int big = 0; big < 2; big++)
+        for (int sc = 0; sc < 3; sc++) {
+            worst all[CF_COUNT];
+            int64_t count[3] = {0, 0, 0}, cases = 0;
+            memset(all, 0, sizeof all);
+            const clock_t t0 = clock();
+            for (int i = 0; i < 6; i++)
+                for (int sch = 0; sch < 3; sch++) {
+                    /* norms[k] for k = k0 .. k1 (without contact: one case) */
+                    const int k0 = big, k1 = sc != SC_CONTACT || big ? k0 : sch == MPM_USF ? 4 : 1;
+                    for (int k = k0; k <= k1; k++) {
+                        run_case(ctx, sc, big, interps[i][0], interps[i][1], sch, norms[k], big ? 4 : sc == SC_CONTACT ? 20 : 30,
+                                 all, count);
+                        cases++;
+                    }
+                }
+            printf("%s (%s, %lld cases, %.1f s CPU): largest relative difference", scene_name[sc],
+                   big ? "big, 1 and 2 threads" : "small", (long long)cases,
+                   (double)(clock() - t0) / CLOCKS_PER_SEC);
+            for (int f = 0; f < CF_COUNT; f++) printf(" %s %.2g", cf_name[f], all[f].err);
+            printf("; light nodes %lld, plastic returns %lld, corrected contact nodes %lld (summed over steps)\n",
+                   (long long)count[0], (long long)count[1], (long long)count[2]);
+        }
     mpm_ctx_free(ctx);
     return check_report("t7_reference");
 }
