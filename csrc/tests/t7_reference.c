@@ -243,7 +243,10 @@ static int same_state(mpm_sim *a, mpm_sim *b)
 static void run_case(mpm_ctx *ctx, int sc, int big, int interp, int q, int scheme, int normals,
                      int steps, worst all[CF_COUNT], int64_t count[3])
 {
-    mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.05, {0.0, -9.81}, 0.0, 0.02, 1, 0.0};
+    /* PIC fraction 0.05, light-node threshold 0.02; local damping in the
+     * Mohr-Coulomb scene */
+    const double damping = sc == SC_MOHR_COULOMB ? 0.1 : 0.0;
+    mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.05, {0.0, -9.81}, damping, 0.02, 1, 0.0};
     mpm_sim *lib[3] = {NULL, NULL, NULL};
     for (int k = 0; k < 3; k++) {
         if (k == 1 && !big) continue;
