@@ -41,7 +41,8 @@ typedef struct {
     double *x, *u, *m, *V0, *l, *F, *sig, *st; /* position, velocity, mass, V0, half0, F, stress, state */
     int32_t *matid, *body;
     double m_light, tn_tol;
-    int64_t count[3];  /* light nodes with force dropped, plastic returns, corrected contact nodes */
+    int64_t count[7];  /* light nodes with force dropped, plastic returns, corrected contact
+                        * nodes; returns to the plane, compression line, extension line, apex */
     /* stencils of this step: ne[p] entries at [p * REF_MAXK ..] */
     int *ne;
     int64_t *sn;
@@ -510,6 +511,7 @@ static double ref_constitutive(ref_sim *R, int64_t p, const double L[4])
         (void)st;
         if (region != MPM_MC_ELASTIC) {
             R->count[1]++;
+            R->count[2 + region]++;
             double ds[9], tr = 0.0, dev = 0.0;
             for (int c = 0; c < 9; c++) ds[c] = trial[c] - out[c];
             tr = ds[0] + ds[4] + ds[8];

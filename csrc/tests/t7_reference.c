@@ -160,10 +160,11 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, int big, const mpm_solver_spec *v, i
             sig[2 * n + p] = -1.0e3;
             sig[3 * n + p] = 5.0e2 * cos(2.0 * x);
         } else {
-            /* geostatic stress with K0 = 0.2 (past yield at depth) and a
-             * shearing velocity; the lower quarter elastic */
+            /* geostatic stress with K0 = 0.2 (past yield at depth), a
+             * shearing velocity and a stretching one near the top (tension:
+             * the apex and extension returns); the lower quarter elastic */
             matid[p] = y > 0.25 * H;
-            vel[p] = 1.5 * y / H;
+            vel[p] = 1.5 * y / H + 3.0 * (x - x0 - 0.5 * cx * h) * (y / H) * (y / H);
             vel[n + p] = -0.3 * sin(2.0 * x);
             sig[n + p] = -rho * gy * (H - y);
             sig[p] = sig[2 * n + p] = 0.2 * sig[n + p];
@@ -241,7 +242,7 @@ static int same_state(mpm_sim *a, mpm_sim *b)
  * against the reference after every step, stepped one call per step on 1
  * thread and (big scenes) on 2, and in one call for all steps. */
 static void run_case(mpm_ctx *ctx, int sc, int big, int interp, int q, int scheme, int normals,
-                     int steps, worst all[CF_COUNT], int64_t count[3])
+                     int steps, worst all[CF_COUNT], int64_t count[7])
 {
     /* PIC fraction 0.05, light-node threshold 0.02; local damping in the
      * Mohr-Coulomb scene */
@@ -282,7 +283,7 @@ static void run_case(mpm_ctx *ctx, int sc, int big, int interp, int q, int schem
               tag, cf_name[f], w[f].err, (long long)w[f].p, w[f].step);
         if (!(w[f].err <= all[f].err)) all[f] = w[f];
     }
-    for (int c = 0; c < 3; c++) count[c] += R.count[c];
+    for (int c = 0; c < 7; c++) count[c] += R.count[c];
     ref_free(&R);
     for (int k = 0; k < 3; k++) mpm_sim_free(lib[k]);
 }
@@ -304,7 +305,7 @@ int main(void)
     for (int big = 0; big < 2; big++)
         for (int sc = 0; sc < 3; sc++) {
             worst all[CF_COUNT];
-            int64_t count[3] = {0, 0, 0}, cases = 0;
+            int64_t count[7] = {0, 0, 0, 0, 0, 0, 0}, cases = 0;
             memset(all, 0, sizeof all);
             const clock_t t0 = clock();
             for (int i = 0; i < 6; i++)
@@ -321,8 +322,10 @@ int main(void)
                    big ? "big, 1 and 2 threads" : "small", (long long)cases,
                    (double)(clock() - t0) / CLOCKS_PER_SEC);
             for (int f = 0; f < CF_COUNT; f++) printf(" %s %.2g", cf_name[f], all[f].err);
-            printf("; light nodes %lld, plastic returns %lld, corrected contact nodes %lld (summed over steps)\n",
-                   (long long)count[0], (long long)count[1], (long long)count[2]);
+            printf("; light nodes %lld, plastic returns %lld (plane %lld, compression line %lld, extension "
+                   "line %lld, apex %lld), corrected contact nodes %lld (summed over steps)\n",
+                   (long long)count[0], (long long)count[1], (long long)count[3], (long long)count[4],
+                   (long long)count[5], (long long)count[6], (long long)count[2]);
         }
     mpm_ctx_free(ctx);
     return check_report("t7_reference");
