@@ -7,6 +7,7 @@
  * (t8_transpose.c).  Contact's per-node correction (mpm_contact_node,
  * contact.h) and the Mohr-Coulomb return (mpm_mc_return) are the library's
  * own per-node and per-point routines; everything around them is here.
+ * Functions are static inline so that a test may use a part of them.
  *
  * Nodes: (i, j) with i = -pad .. nx + pad, j = -pad .. ny + pad (pad from
  * mpm_grid_layout), stored at (j + pad) NX + (i + pad).  Particle fields
@@ -57,7 +58,7 @@ typedef struct {
 /* ------------------------------------------------------------ shape functions */
 
 /* Gauss-Legendre points and weights on [-1, 1], n = 1..4. */
-static void ref_gauss_legendre(int n, double *xi, double *wi)
+static inline void ref_gauss_legendre(int n, double *xi, double *wi)
 {
     if (n == 1) {
         xi[0] = 0.0;
@@ -83,13 +84,13 @@ static void ref_gauss_legendre(int n, double *xi, double *wi)
     }
 }
 
-static int64_t ref_node(const ref_sim *R, int64_t i, int64_t j)
+static inline int64_t ref_node(const ref_sim *R, int64_t i, int64_t j)
 {
     assert(i >= -R->pad && i <= R->g.nx + R->pad && j >= -R->pad && j <= R->g.ny + R->pad);
     return (j + R->pad) * R->NX + (i + R->pad);
 }
 
-static void ref_entry(ref_sim *R, int64_t p, int64_t i, int64_t j, double w, double gx, double gy)
+static inline void ref_entry(ref_sim *R, int64_t p, int64_t i, int64_t j, double w, double gx, double gy)
 {
     const int64_t k = p * REF_MAXK + R->ne[p]++;
     assert(R->ne[p] <= REF_MAXK);
@@ -101,7 +102,7 @@ static void ref_entry(ref_sim *R, int64_t p, int64_t i, int64_t j, double w, dou
 
 /* Bilinear hats N_i = (1 - |x - x_i| / h)(1 - |y - y_i| / h) of the four
  * nodes of the cell holding (x, y), gradients of that cell, times wt. */
-static void ref_hats(ref_sim *R, int64_t p, double x, double y, double wt)
+static inline void ref_hats(ref_sim *R, int64_t p, double x, double y, double wt)
 {
     const double h = R->g.h;
     const int64_t i0 = (int64_t)floor((x - R->g.origin[0]) / h);
@@ -117,8 +118,8 @@ static void ref_hats(ref_sim *R, int64_t p, double x, double y, double wt)
 }
 
 /* 1D hat N(t) = max(0, 1 - |t| / h) and its integral from -inf to t. */
-static double ref_hat1(double t, double h) { return fabs(t) < h ? 1.0 - fabs(t) / h : 0.0; }
-static double ref_hat1_int(double t, double h)
+static inline double ref_hat1(double t, double h) { return fabs(t) < h ? 1.0 - fabs(t) / h : 0.0; }
+static inline double ref_hat1_int(double t, double h)
 {
     if (t <= -h) return 0.0;
     if (t <= 0.0) return (t + h) * (t + h) / (2.0 * h);
@@ -129,7 +130,7 @@ static double ref_hat1_int(double t, double h)
 /* uGIMP in 1D (Bardenhagen & Kober 2004): S_i = 1/(2l) int_{x-l}^{x+l} N_i,
  * dS_i/dx = (N_i(x + l) - N_i(x - l)) / (2l), for the three nodes from the
  * one at or left of x - l. */
-static int64_t ref_gimp1(double x, double l, double o, double h, double S[3], double dS[3])
+static inline int64_t ref_gimp1(double x, double l, double o, double h, double S[3], double dS[3])
 {
     const int64_t i0 = (int64_t)floor((x - l - o) / h);
     for (int k = 0; k < 3; k++) {
@@ -143,7 +144,7 @@ static int64_t ref_gimp1(double x, double l, double o, double h, double S[3], do
 /* The stencil of particle p (seed Eq. 16): MPM hats at x_p; uGIMP over
  * the undeformed domain x_p +- l; Gauss: n x n points x_GP = x_p + F dx0
  * (Eqs. 17-19), dx0 = (l_x xi_a, l_y xi_b), weights w_a w_b / 4. */
-static void ref_stencil(ref_sim *R, int64_t p)
+static inline void ref_stencil(ref_sim *R, int64_t p)
 {
     const int64_t n = R->n;
     const double x = R->x[p], y = R->x[n + p], lx = R->l[p], ly = R->l[n + p];
@@ -174,7 +175,7 @@ static void ref_stencil(ref_sim *R, int64_t p)
 /* ------------------------------------------------------------ set-up */
 
 /* Copy the particle state of sim (as the test filled it) into R. */
-static void ref_init(ref_sim *R, mpm_ctx *ctx, mpm_sim *sim, const ref_material *mat, int nmat,
+static inline void ref_init(ref_sim *R, mpm_ctx *ctx, mpm_sim *sim, const ref_material *mat, int nmat,
                      int contact, int normals, double mu)
 {
     memset(R, 0, sizeof *R);
@@ -238,7 +239,7 @@ static void ref_init(ref_sim *R, mpm_ctx *ctx, mpm_sim *sim, const ref_material 
     R->gs = malloc(3 * N * sizeof(double));
 }
 
-static void ref_free(ref_sim *R)
+static inline void ref_free(ref_sim *R)
 {
     void *all[] = {R->x, R->u, R->m, R->V0, R->l, R->F, R->sig, R->st, R->matid, R->body, R->ne,
                    R->sn, R->sw, R->sgx, R->sgy, R->gm, R->gp, R->gf, R->gv, R->ga, R->gw, R->gg, R->gs};
@@ -248,13 +249,13 @@ static void ref_free(ref_sim *R)
 /* ------------------------------------------------------------ the step */
 
 /* Field (body) of particle p and node index into the arrays of that field. */
-static int ref_field(const ref_sim *R, int64_t p) { return R->nf > 1 ? R->body[p] : 0; }
+static inline int ref_field(const ref_sim *R, int64_t p) { return R->nf > 1 ? R->body[p] : 0; }
 #define REF_AT(f, nd) ((int64_t)(f) * R->NN + (nd))
 
 /* Box sides: node lines i <= 0, i >= nx, j <= 0, j >= ny and the ghosts
  * beyond; fixed: both components zero, slip: the normal one, friction:
  * unilateral Coulomb contact with the wall. */
-static void ref_box_bc(const ref_sim *R, int64_t nd, double *w)
+static inline void ref_box_bc(const ref_sim *R, int64_t nd, double *w)
 {
     const int64_t i = nd % R->NX - R->pad, j = nd / R->NX - R->pad;
     const int on[4] = {i <= 0, i >= R->g.nx, j <= 0, j >= R->g.ny};
@@ -278,7 +279,7 @@ static void ref_box_bc(const ref_sim *R, int64_t nd, double *w)
 
 
 /* f_i += m_p b N_ip - V_p sigma_p . dN_ip, V_p = J V0 (seed Eq. 14). */
-static void ref_force(ref_sim *R, int64_t p, double J)
+static inline void ref_force(ref_sim *R, int64_t p, double J)
 {
     const int64_t n = R->n;
     const int f = ref_field(R, p);
@@ -294,7 +295,7 @@ static void ref_force(ref_sim *R, int64_t p, double J)
 /* P2G (seed Eq. 28): m_i, pi_i = sum N_ip m_p v_p, and for contact
  * sum m_p dN_ip (York et al. 1999 normals) and sum N_ip m_p sigma_p;
  * with_force: the forces of sigma^k; momentum_only: pi_i alone (MUSL). */
-static void ref_p2g(ref_sim *R, int with_force, int momentum_only)
+static inline void ref_p2g(ref_sim *R, int with_force, int momentum_only)
 {
     const int64_t n = R->n;
     const size_t N = (size_t)R->nf * (size_t)R->NN;
@@ -329,7 +330,7 @@ static void ref_p2g(ref_sim *R, int with_force, int momentum_only)
 }
 
 /* Nodes where two or more bodies have mass: contact is tested there. */
-static int ref_bodies_at(const ref_sim *R, int64_t nd)
+static inline int ref_bodies_at(const ref_sim *R, int64_t nd)
 {
     int k = 0;
     for (int f = 0; f < R->nf; f++) k += R->gm[REF_AT(f, nd)] > 0.0;
@@ -339,7 +340,7 @@ static int ref_bodies_at(const ref_sim *R, int64_t nd)
 /* Colour-function normals (Brackbill, Kothe & Zemach 1992), written over the
  * York gradient at the contact nodes: g_i = sum_p m_p (6 / R^2) (1 - r^2 / R^2)^2
  * (x_i - x_p) over the body's particles within R = 2.5 h of node i. */
-static void ref_colour_normals(ref_sim *R)
+static inline void ref_colour_normals(ref_sim *R)
 {
     const int64_t n = R->n;
     const double Rk = 2.5 * R->g.h, c6 = 6.0 / (Rk * Rk);
@@ -364,7 +365,7 @@ static void ref_colour_normals(ref_sim *R)
  * one node is the library's mpm_contact_node, with the bodies in hierarchy
  * order (increasing id), the nodal stress sum N m sigma / sum N m over the
  * bodies there, and mu against the heaviest other body. */
-static void ref_contact(ref_sim *R, int stage)
+static inline void ref_contact(ref_sim *R, int stage)
 {
     if (R->nf < 2) return;
     static const double bw[5] = {1.0 / 16, 4.0 / 16, 6.0 / 16, 4.0 / 16, 1.0 / 16};
@@ -426,7 +427,7 @@ static void ref_contact(ref_sim *R, int stage)
 }
 
 /* Nodal velocity v_i = pi_i / m_i with the box conditions, then contact. */
-static void ref_velocity(ref_sim *R)
+static inline void ref_velocity(ref_sim *R)
 {
     for (int64_t q = 0; q < (int64_t)R->nf * R->NN; q++) {
         for (int c = 0; c < 2; c++) R->gv[2 * q + c] = R->gm[q] > 0.0 ? R->gp[2 * q + c] / R->gm[q] : 0.0;
@@ -438,7 +439,7 @@ static void ref_velocity(ref_sim *R)
 /* Grid update (seed Eq. 29): local damping (Cundall), no force on nodes
  * lighter than m_light, w = v + dt f / m with the box conditions, the
  * acceleration a = (w - v) / dt (with the boundary reaction); then contact. */
-static void ref_grid_update(ref_sim *R)
+static inline void ref_grid_update(ref_sim *R)
 {
     const double dt = R->v.dt, alpha = R->v.damping;
     for (int64_t q = 0; q < (int64_t)R->nf * R->NN; q++) {
@@ -465,7 +466,7 @@ static void ref_grid_update(ref_sim *R)
 }
 
 /* Velocity gradient L = sum_i v_i (x) dN_ip (seed Eq. 23), row-major. */
-static void ref_gradient(const ref_sim *R, int64_t p, const double *gvel, double L[4])
+static inline void ref_gradient(const ref_sim *R, int64_t p, const double *gvel, double L[4])
 {
     const int f = ref_field(R, p);
     for (int c = 0; c < 4; c++) L[c] = 0.0;
@@ -484,7 +485,7 @@ static void ref_gradient(const ref_sim *R, int64_t p, const double *gvel, double
  * library's mpm_mc_return, the plastic strains from de_p = C^-1 (S_trial - S);
  * sigma = dF S dF^T / det dF in plane, sigma_zz = S_zz (Eq. 27).  Returns
  * det F. */
-static double ref_constitutive(ref_sim *R, int64_t p, const double L[4])
+static inline double ref_constitutive(ref_sim *R, int64_t p, const double L[4])
 {
     const int64_t n = R->n;
     const double dt = R->v.dt, d[4] = {1.0 + dt * L[0], dt * L[1], dt * L[2], 1.0 + dt * L[3]};
@@ -541,7 +542,7 @@ static double ref_constitutive(ref_sim *R, int64_t p, const double L[4])
 /* G2P (seed Eq. 30, dimensionally correct form): v_p <- (1 - pic)(v_p + dt
  * sum N a_i) + pic sum N w_i, x_p <- x_p + dt sum N w_i, kept inside walls;
  * with_stress (USL): the constitutive update from the updated velocities. */
-static void ref_g2p(ref_sim *R, int with_stress)
+static inline void ref_g2p(ref_sim *R, int with_stress)
 {
     const int64_t n = R->n;
     const double dt = R->v.dt, pic = R->v.pic;
@@ -572,7 +573,7 @@ static void ref_g2p(ref_sim *R, int with_stress)
 }
 
 /* One step of the solver's scheme (seed Section 2.3). */
-static void ref_step(ref_sim *R)
+static inline void ref_step(ref_sim *R)
 {
     const int64_t n = R->n;
     int nb = 0;

@@ -33,12 +33,11 @@ typedef struct {
     int step;       /* step after which it was seen */
 } worst;
 
-static ref_material scene_materials(int sc, int *nmat, ref_material mat[2])
+static void scene_materials(int sc, int *nmat, ref_material mat[2])
 {
     mat[0] = (ref_material){MPM_MAT_ELASTIC, 1.0e6, 0.3, 0.0, 0.0, 0.0};
     mat[1] = (ref_material){MPM_MAT_MOHR_COULOMB, 1.0e6, 0.3, 1.0e3, 30.0, 5.0};
     *nmat = sc == SC_MOHR_COULOMB ? 2 : 1;
-    return mat[0];
 }
 
 /* Fill particles [p0, p0 + cx cy 4) with a block of 2 x 2 points per cell from (x0, y0). */
@@ -120,7 +119,7 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, int big, const mpm_solver_spec *v, i
          * USF update then takes the vectorised elastic path (p2g.c) */
         int pad, tile;
         mpm_grid_layout(&pad, &tile);
-        int64_t *key = malloc((size_t)n * sizeof(int64_t)), m = 0;
+        int64_t *key = malloc((size_t)n * sizeof(int64_t));
         double *tmp = malloc(2 * (size_t)n * sizeof(double));
         for (int64_t p = 0; p < n; p++) {
             const int64_t tx = ((int64_t)floor(pos[p] / h) + pad) / tile;
@@ -139,7 +138,6 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, int big, const mpm_solver_spec *v, i
             tmp[n + k] = pos[n + p];
         }
         memcpy(pos, tmp, 2 * (size_t)n * sizeof(double));
-        (void)m;
         free(key);
         free(tmp);
     }
