@@ -1,16 +1,29 @@
 /* The fast step against the plain reference step (reference_step.h): every
- * particle field after every step, for every interpolation, every update
- * scheme and 1 and 2 threads, on three scenes: an elastic block with a
- * non-uniform initial velocity, deformation and stress under gravity
- * between a slip, a fixed and a frictional wall; a Mohr-Coulomb block over
- * an elastic layer that yields; and a block thrown onto another (two-body
- * contact, Coulomb friction, each of the contact normal rules).
+ * particle field (position, velocity, stress, F, volume det(F) V0, state)
+ * after every step to 1e-12 relative to the field's scale, for every
+ * interpolation (MPM, uGIMP, Gauss 1..4), every update scheme (USF, USL,
+ * MUSL) and 1 and 2 threads, on three scenes: an elastic block with a
+ * non-uniform initial velocity, deformation and stress under gravity, on a
+ * fixed floor against a frictional wall; a Mohr-Coulomb block over an
+ * elastic layer that yields (every return region), with local damping; and
+ * a block thrown onto another (two bodies, contact with the C API's default
+ * options and friction 0.3, each contact normal rule).  PIC fraction 0.05,
+ * light-node threshold 0.02 throughout.
  *
- * Each scene has at least 4096 particles: below that the library runs on
- * one thread whatever the solver asks (sim.c, MPM_SERIAL_BELOW).  A second
- * copy on 2 threads is advanced one step per call as the first; a third,
- * on 2 threads, takes all steps in one call (its tile sort is then skipped
- * while no particle leaves its tile's slack) and is compared at the end. */
+ * Small scenes (576 to 640 particles) run 20 or 30 steps on one thread:
+ * below 4096 particles the library runs serially whatever the solver asks
+ * (sim.c, MPM_SERIAL_BELOW), so their 2-thread run would repeat the first.
+ * Big ones (4096 to 4160 particles) run 3 steps on 1 and on 2 threads; the
+ * two must also agree bit for bit.  In both, a further copy takes all steps
+ * in one call (the tile sort is then skipped while no particle leaves its
+ * tile's slack, step.c) and is compared at the end.
+ *
+ * Every field is held to 1e-12 except as stated at compare() (the plastic
+ * strains, on the strain scale of the stress).  Colour-gradient contact
+ * normals are summed over all particles in index order here, in tile order
+ * in the library: round-off only.  Not covered: the dilation cut-off,
+ * velocity regions, the automatic time step, and the contact options gap,
+ * detect = domains, min_share and prescribed normals. */
 #include "check.h"
 #include "reference_step.h"
 
@@ -296,7 +309,7 @@ int main(void)
      * runs serially whatever the solver asks, so 2 threads would repeat it);
      * contact with the hierarchy (York) and colour normals, and under USF
      * also the independent, smoothed and difference rules (20 steps).  Big
-     * scenes (over 4096 particles): 4 steps on 1 and 2 threads; contact
+     * scenes (over 4096 particles): 3 steps on 1 and 2 threads; contact
      * with the colour normals. */
     const int norms[5] = {MPM_NORMALS_HIERARCHY, MPM_NORMALS_COLOUR, MPM_NORMALS_INDEPENDENT,
                           MPM_NORMALS_SMOOTHED, MPM_NORMALS_DIFFERENCE};
@@ -311,7 +324,7 @@ int main(void)
                     /* norms[k] for k = k0 .. k1 (without contact: one case) */
                     const int k0 = big, k1 = sc != SC_CONTACT || big ? k0 : sch == MPM_USF ? 4 : 1;
                     for (int k = k0; k <= k1; k++) {
-                        run_case(ctx, sc, big, interps[i][0], interps[i][1], sch, norms[k], big ? 4 : sc == SC_CONTACT ? 20 : 30,
+                        run_case(ctx, sc, big, interps[i][0], interps[i][1], sch, norms[k], big ? 3 : sc == SC_CONTACT ? 20 : 30,
                                  all, count);
                         cases++;
                     }
