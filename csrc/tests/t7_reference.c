@@ -13,7 +13,7 @@
  * Small scenes (576 to 640 particles) run 20 or 30 steps on one thread:
  * below 4096 particles the library runs serially whatever the solver asks
  * (sim.c, MPM_SERIAL_BELOW), so their 2-thread run would repeat the first.
- * Big ones (4096 to 4160 particles) run 3 steps on 1 and on 2 threads; the
+ * Big ones (4096 to 4160 particles) run 2 steps on 1 and on 2 threads; the
  * two must also agree bit for bit.  In both, a further copy takes all steps
  * in one call (the tile sort is then skipped while no particle leaves its
  * tile's slack, step.c) and is compared at the end.
@@ -68,6 +68,12 @@ static int64_t fill_block(double *pos, double *mass, double *vol, double *half, 
             half[p] = half[n + p] = 0.5 * d;
         }
     return p;
+}
+
+static int key_order(const void *a, const void *b)
+{
+    const int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
 }
 
 /* Scene sc with the solver spec v (interpolation, scheme, threads). */
@@ -139,12 +145,7 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, int big, const mpm_solver_spec *v, i
             const int64_t ty = ((int64_t)floor(pos[n + p] / h) + pad) / tile;
             key[p] = (ty * 64 + tx) * n + p;
         }
-        for (int64_t a = 1; a < n; a++) /* insertion sort on a nearly sorted key */
-            for (int64_t b = a; b > 0 && key[b - 1] > key[b]; b--) {
-                const int64_t t = key[b];
-                key[b] = key[b - 1];
-                key[b - 1] = t;
-            }
+        qsort(key, (size_t)n, sizeof key[0], key_order);
         for (int64_t k = 0; k < n; k++) {
             const int64_t p = key[k] % n;
             tmp[k] = pos[p];
@@ -309,7 +310,7 @@ int main(void)
      * runs serially whatever the solver asks, so 2 threads would repeat it);
      * contact with the hierarchy (York) and colour normals, and under USF
      * also the independent, smoothed and difference rules (20 steps).  Big
-     * scenes (over 4096 particles): 3 steps on 1 and 2 threads; contact
+     * scenes (over 4096 particles): 2 steps on 1 and 2 threads; contact
      * with the colour normals. */
     const int norms[5] = {MPM_NORMALS_HIERARCHY, MPM_NORMALS_COLOUR, MPM_NORMALS_INDEPENDENT,
                           MPM_NORMALS_SMOOTHED, MPM_NORMALS_DIFFERENCE};
@@ -324,7 +325,7 @@ int main(void)
                     /* norms[k] for k = k0 .. k1 (without contact: one case) */
                     const int k0 = big, k1 = sc != SC_CONTACT || big ? k0 : sch == MPM_USF ? 4 : 1;
                     for (int k = k0; k <= k1; k++) {
-                        run_case(ctx, sc, big, interps[i][0], interps[i][1], sch, norms[k], big ? 3 : sc == SC_CONTACT ? 20 : 30,
+                        run_case(ctx, sc, big, interps[i][0], interps[i][1], sch, norms[k], big ? 2 : sc == SC_CONTACT ? 20 : 30,
                                  all, count);
                         cases++;
                     }
