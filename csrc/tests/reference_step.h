@@ -180,8 +180,8 @@ static inline void ref_init(ref_sim *R, mpm_ctx *ctx, mpm_sim *sim, const ref_ma
 {
     memset(R, 0, sizeof *R);
     R->ctx = ctx;
-    mpm_sim_get_grid(sim, &R->g);
-    mpm_sim_get_solver(sim, &R->v);
+    mpm_sim_get_grid(NULL, sim, &R->g);
+    mpm_sim_get_solver(NULL, sim, &R->v);
     R->n = mpm_sim_particle_count(sim);
     R->nstate = mpm_sim_state_count(sim);
     R->nmat = nmat;
@@ -198,7 +198,7 @@ static inline void ref_init(ref_sim *R, mpm_ctx *ctx, mpm_sim *sim, const ref_ma
         void *ptr;
         int64_t nc, stride;
         int dt;
-        mpm_sim_field(sim, fld[k], &ptr, &nc, &stride, &dt);
+        mpm_sim_field(NULL, sim, fld[k], &ptr, &nc, &stride, &dt);
         *dst[k] = malloc((size_t)(nc > 0 ? nc : 1) * (size_t)n * sizeof(double));
         memcpy(*dst[k], ptr, (size_t)nc * (size_t)n * sizeof(double));
     }
@@ -208,7 +208,7 @@ static inline void ref_init(ref_sim *R, mpm_ctx *ctx, mpm_sim *sim, const ref_ma
         void *ptr;
         int64_t nc, stride;
         int dt;
-        mpm_sim_field(sim, ifld[k], &ptr, &nc, &stride, &dt);
+        mpm_sim_field(NULL, sim, ifld[k], &ptr, &nc, &stride, &dt);
         *idst[k] = malloc((size_t)n * sizeof(int32_t));
         memcpy(*idst[k], ptr, (size_t)n * sizeof(int32_t));
     }

@@ -101,15 +101,15 @@ static mpm_sim *scene(mpm_ctx *ctx, int sc, int big, const mpm_solver_spec *v, i
     int32_t *matid, *body;
     int64_t nc, st;
     int dt;
-    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_MATERIAL, (void **)&matid, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_BODY, (void **)&body, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_MATERIAL, (void **)&matid, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_BODY, (void **)&body, &nc, &st, &dt);
     const double rho = 1800.0, gy = 9.81;
     if (sc == SC_CONTACT) {
         /* body 0 on the floor, at rest under its geostatic stress; body 1
@@ -200,11 +200,11 @@ static void compare(mpm_sim *s, const ref_sim *R, int step, worst w[CF_COUNT])
     double *pos, *vel, *F, *sig, *st;
     int64_t nc, stride;
     int dt;
-    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &stride, &dt);
-    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &stride, &dt);
-    mpm_sim_field(s, MPM_FIELD_F, (void **)&F, &nc, &stride, &dt);
-    mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &stride, &dt);
-    mpm_sim_field(s, MPM_FIELD_STATE, (void **)&st, &nc, &stride, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_POS, (void **)&pos, &nc, &stride, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_VEL, (void **)&vel, &nc, &stride, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_F, (void **)&F, &nc, &stride, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &stride, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_STATE, (void **)&st, &nc, &stride, &dt);
     const double *lib[CF_COUNT] = {pos, vel, sig, F, NULL, st}, *ref[CF_COUNT] = {R->x, R->u, R->sig, R->F, NULL, R->st};
     const int ncomp[CF_COUNT] = {2, 2, 4, 4, 1, R->nstate};
     double emin = INFINITY, sig_scale = 0.0;
@@ -243,8 +243,8 @@ static int same_state(mpm_sim *a, mpm_sim *b)
         void *pa, *pb;
         int64_t nc, st;
         int dt;
-        mpm_sim_field(a, fld[k], &pa, &nc, &st, &dt);
-        mpm_sim_field(b, fld[k], &pb, &nc, &st, &dt);
+        mpm_sim_field(NULL, a, fld[k], &pa, &nc, &st, &dt);
+        mpm_sim_field(NULL, b, fld[k], &pb, &nc, &st, &dt);
         if (memcmp(pa, pb, (size_t)(nc * st) * sizeof(double)) != 0) return 0;
     }
     return 1;

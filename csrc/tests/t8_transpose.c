@@ -40,13 +40,13 @@ static mpm_sim *random_scene(mpm_ctx *ctx, const mpm_grid_spec *g, int interp, i
     double *pos, *vel, *mass, *vol, *half, *F, *sig;
     int64_t nc, st;
     int dt;
-    mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
-    mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
+    mpm_sim_field(NULL, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
     unsigned seed = 2024u;
     const double h = g->h, Lx = (double)g->nx * h, Ly = (double)g->ny * h;
     for (int64_t p = 0; p < NP; p++) {
@@ -131,26 +131,26 @@ static void transpose(mpm_ctx *ctx, int interp, int q)
         double *pos, *vel, *mass, *vol, *half, *F, *sig;
         int64_t nc, st;
         int dt;
-        mpm_sim_field(s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
-        mpm_sim_field(s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
-        mpm_sim_field(s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
-        mpm_sim_field(s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
-        mpm_sim_field(s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
-        mpm_sim_field(s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
-        mpm_sim_field(s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
+        mpm_sim_field(NULL, s, MPM_FIELD_POS, (void **)&pos, &nc, &st, &dt);
+        mpm_sim_field(NULL, s, MPM_FIELD_VEL, (void **)&vel, &nc, &st, &dt);
+        mpm_sim_field(NULL, s, MPM_FIELD_MASS, (void **)&mass, &nc, &st, &dt);
+        mpm_sim_field(NULL, s, MPM_FIELD_VOL0, (void **)&vol, &nc, &st, &dt);
+        mpm_sim_field(NULL, s, MPM_FIELD_HALF0, (void **)&half, &nc, &st, &dt);
+        mpm_sim_field(NULL, s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
+        mpm_sim_field(NULL, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
         CHECK_OK(ctx, mpm_interp_weights(ctx, &g, interp, q, NP, pos, half, F, ni, nj, w, gx, gy));
         if (threads == 1) weights_check(ctx, s, &g, interp, q, ni, nj, w, gx, gy, K);
         CHECK_OK(ctx, mpm_sim_map(ctx, s));
         double *gm, *gp, *gf;
         int64_t ncomp, stride, nxn, nyn, pad;
-        CHECK_OK(ctx, mpm_sim_grid_field(s, MPM_GRID_MASS, &gm, &ncomp, &stride, &nxn, &nyn, &pad));
+        CHECK_OK(ctx, mpm_sim_grid_field(NULL, s, MPM_GRID_MASS, &gm, &ncomp, &stride, &nxn, &nyn, &pad));
         const size_t N = (size_t)stride;
         /* copies: each grid field view is refreshed by the next call */
         double *nm = malloc(N * sizeof(double)), *np_ = malloc(2 * N * sizeof(double)), *nf = malloc(2 * N * sizeof(double));
         memcpy(nm, gm, N * sizeof(double));
-        CHECK_OK(ctx, mpm_sim_grid_field(s, MPM_GRID_MOMENTUM, &gp, &ncomp, &stride, &nxn, &nyn, &pad));
+        CHECK_OK(ctx, mpm_sim_grid_field(NULL, s, MPM_GRID_MOMENTUM, &gp, &ncomp, &stride, &nxn, &nyn, &pad));
         memcpy(np_, gp, 2 * N * sizeof(double));
-        CHECK_OK(ctx, mpm_sim_grid_field(s, MPM_GRID_FINT, &gf, &ncomp, &stride, &nxn, &nyn, &pad));
+        CHECK_OK(ctx, mpm_sim_grid_field(NULL, s, MPM_GRID_FINT, &gf, &ncomp, &stride, &nxn, &nyn, &pad));
         memcpy(nf, gf, 2 * N * sizeof(double));
         /* random nodal data v: a scalar and a vector */
         double *vs = malloc(N * sizeof(double)), *vv = malloc(2 * N * sizeof(double));
