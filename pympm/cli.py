@@ -3,6 +3,7 @@
 ::
 
     pympm run scene.toml [--output run.h5] [--threads N] [--quiet]
+                         [--checkpoint run.ck.h5] [--resume]
     pympm bench [--particles N] [--interp ugimp] [--threads N] ...
     pympm convert run.h5 out.vtu [--step S] [--threads N]
 
@@ -34,24 +35,34 @@ def _threads(text):
 
 def cmd_run(args):
     from .scene_file import load_scene
+    from .sim import Simulation
     if not os.path.isfile(args.scene):
         raise FileNotFoundError(f"{args.scene}: no such scene file")
     scene, opts = load_scene(args.scene)
     if args.threads is not None:
         scene.solver["threads"] = args.threads
-    sim = scene.build()
+    checkpoint = args.checkpoint if args.checkpoint is not None else opts.get("checkpoint")
+    resumed = bool(args.resume and checkpoint and os.path.isfile(checkpoint))
+    if args.resume and not checkpoint:
+        raise ValueError("--resume: the scene's [run] table names no checkpoint and no "
+                         "--checkpoint was given")
+    # resumed: the stored simulation continues (the scene file gives only the
+    # [run] options); else a fresh one from the scene
+    sim = Simulation.resume(checkpoint, threads=args.threads) if resumed else scene.build()
     output = args.output if args.output is not None else opts.get("output")
     kw = {"every": int(opts.get("every", 0)), "output": output,
           "stop_ratio": float(opts.get("stop_ratio", 0.0)),
           "max_energy_growth": float(opts.get("max_energy_growth", 0.0)),
-          "progress": not args.quiet}
+          "progress": not args.quiet, "checkpoint": checkpoint,
+          "checkpoint_every": int(opts.get("checkpoint_every", 0)), "append": resumed}
     if "t_end" in opts:
         done = sim.run_until(float(opts["t_end"]), **kw)
     else:
-        done = sim.run(int(opts.get("steps", 0)), **kw)
+        done = sim.run(max(int(opts.get("steps", 0)) - sim.step, 0), **kw)
     e = sim.energy()
-    print(json.dumps({"steps": done, "time": sim.time, "particles": sim.n,
-                      "kinetic": e["kinetic"], "strain": e["strain"], "output": output}))
+    print(json.dumps({"steps": done, "step": sim.step, "time": sim.time, "particles": sim.n,
+                      "kinetic": e["kinetic"], "strain": e["strain"], "output": output,
+                      "resumed": resumed}))
     return 0
 
 
@@ -82,6 +93,10 @@ def parser(prog="pympm"):
     r.add_argument("--threads", default=None, **threads,
                    help="OpenMP threads (overrides [solver].threads; 0 = OpenMP default)")
     r.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    r.add_argument("--checkpoint", help="checkpoint file (overrides [run].checkpoint)")
+    r.add_argument("--resume", action="store_true",
+                   help="continue from the checkpoint if it exists (bit for bit the "
+                        "uninterrupted run; the output file is continued)")
     r.set_defaults(func=cmd_run)
 
     b = sub.add_parser("bench", help="time the standard block (elastic, sand or clay); "

@@ -121,12 +121,19 @@ class RunWriter:
         HDF5 file; overwritten.
     sim : Simulation
         Source of fields and parameters.
+    append : bool, default False
+        Continue an existing file (a run resumed from a checkpoint): its
+        snapshots up to the simulation's step are kept, later ones dropped
+        (the resumed run writes them again, bit for bit the same).
     """
 
-    def __init__(self, path, sim):
+    def __init__(self, path, sim, append=False):
         self.path = str(path)
         self.xdmf = xdmf_path(self.path)
         self._grids = {}  # group name -> XML text of its grid, in writing order
+        if append and os.path.isfile(self.path):
+            self._reopen(sim)
+            return
         try:
             self.f = h5py.File(self.path, "w")
         except OSError as exc:
@@ -168,6 +175,25 @@ class RunWriter:
             raise OutputError(lib.MPM_EIO, f"output: writing step {step} to {self.path!r} "
                               f"failed: {exc}") from None
         self._grids[name] = self._grid_xml(name, sim.time, n, conn, arrays)
+        self._write_xdmf()
+
+    def _reopen(self, sim):
+        try:
+            self.f = h5py.File(self.path, "a")
+            steps = self.f["step"]
+            for name in sorted(steps):
+                g = steps[name]
+                if int(g.attrs["step"]) > sim.step:
+                    del steps[name]
+                    continue
+                arrays = dict(g["particles"].items())
+                n = g["xdmf/xyz"].shape[0]
+                self._grids[name] = self._grid_xml(name, g.attrs["time"], n,
+                                                   f"/xdmf/polyvertex_{n}", arrays)
+            self.f.flush()
+        except (OSError, KeyError) as exc:
+            raise OutputError(lib.MPM_EIO, f"output: cannot continue {self.path!r}: "
+                              f"{exc}") from None
         self._write_xdmf()
 
     @property

@@ -16,7 +16,8 @@
                 detect = "domains"|"velocity", gap (cells, with detect = "velocity"),
                 min_share, body_normals = {"0" = [nx, ny]}
                 (without [contact], one shared field)
-    [run]       t_end or steps, every, output, stop_ratio, max_energy_growth
+    [run]       t_end or steps, every, output, stop_ratio, max_energy_growth,
+                checkpoint, checkpoint_every
 
 Unknown keys raise InvalidInputError naming the key; so do values of the wrong
 type or out of range (the [run] numbers are checked as ``Simulation.run``
@@ -26,7 +27,7 @@ import contextlib
 import tomllib
 
 from . import geometry
-from ._core import InvalidInputError, MpmError, as_number
+from ._core import InvalidInputError, MpmError, as_count, as_number
 from .contact import Contact
 from .grid import Grid
 from .materials import from_dict
@@ -39,7 +40,8 @@ GRID = {"origin", "h", "nx", "ny", "bc", "wall_mu"}
 CONTACT = {"friction", "pairs", "order", "normals", "gap", "min_share", "body_normals",
            "detect"}
 SOLVER = {"interp", "scheme", "dt", "pic", "gravity", "damping", "mass_tol", "threads", "n_state"}
-RUN = {"t_end", "steps", "every", "output", "stop_ratio", "max_energy_growth"}
+RUN = {"t_end", "steps", "every", "output", "stop_ratio", "max_energy_growth", "checkpoint",
+       "checkpoint_every"}
 SHAPES = {"rectangle": ("x0", "y0", "x1", "y1"), "disk": ("cx", "cy", "r"),
           "polygon": ("vertices",)}
 BODY_COMMON = {"shape", "ppc", "material", "velocity", "stress", "id"}
@@ -100,8 +102,16 @@ def _run_options(run):
         out["steps"] = steps
     if "every" in run:
         out["every"] = every
-    if "output" in run and not isinstance(run["output"], str):
-        raise InvalidInputError(f"run.output: expected a file name, got {run['output']!r}")
+    for key in ("output", "checkpoint"):
+        if key in run and not isinstance(run[key], str):
+            raise InvalidInputError(f"run.{key}: expected a file name, got {run[key]!r}")
+    if "checkpoint_every" in run:
+        try:
+            out["checkpoint_every"] = as_count(run["checkpoint_every"], "checkpoint_every")
+        except InvalidInputError as exc:
+            raise InvalidInputError(f"run.{exc.message}") from None
+        if "checkpoint" not in run:
+            raise InvalidInputError("run.checkpoint_every: needs run.checkpoint (the file)")
     return out
 
 

@@ -320,8 +320,10 @@ class _Runner:
     """State of one mpm_sim_run call as seen by the callback."""
 
     def __init__(self, sim, step0, total, callback, every, bar, writer, snapshots=(),
-                 checkpoint=None, checkpoint_every=0):
+                 checkpoint=None, checkpoint_every=0, phase=None):
         self.sim, self.step0, self.total = sim, step0, total
+        # `every` counts from this step (the run's start; 0 for a resumed run)
+        self.phase = step0 if phase is None else phase
         self.callback, self.every, self.bar, self.writer = callback, every, bar, writer
         self.snapshots = list(snapshots)  # times still to write, ascending [s]
         self.checkpoint, self.checkpoint_every = checkpoint, checkpoint_every
@@ -344,7 +346,7 @@ class _Runner:
                 if not written:
                     self.writer.write(self.sim)
                     written = True
-        if self.every and done % self.every == 0:
+        if self.every and (step - self.phase) % self.every == 0:
             if self.writer is not None:
                 self.writer.write(self.sim)
             if self.callback is not None:
@@ -739,7 +741,7 @@ class Simulation:
 
     def run(self, steps, every=0, callback=None, progress=None, stop_ratio=0.0,
             max_energy_growth=0.0, output=None, t_end=None, snapshots=None, checkpoint=None,
-            checkpoint_every=0):
+            checkpoint_every=0, append=False):
         """Advance ``steps`` time steps.
 
         Parameters
@@ -776,6 +778,11 @@ class Simulation:
             end of the run; :meth:`resume` continues from it bit for bit.
         checkpoint_every : int, default 0
             Steps between checkpoints (0: only at the end).
+        append : bool, default False
+            Continue the ``output`` file instead of overwriting it (a run
+            resumed from a checkpoint): snapshots after the current step
+            are dropped and written again, and ``every`` counts from step 0
+            as in the run it continues.
 
         Returns
         -------
@@ -819,7 +826,7 @@ class Simulation:
                if progress is not False else None)
         if bar is not None and not bar.enabled:
             bar = None
-        writer = RunWriter(output, self) if output is not None else None
+        writer = RunWriter(output, self, append=bool(append)) if output is not None else None
         if snapshots is not None and writer is None:
             raise InvalidInputError("snapshots: needs output (the file to write them to)")
         pending = sorted(t for t in times if t > self.time)
@@ -832,8 +839,12 @@ class Simulation:
             # (the energy tests stay at `every`: check_every below)
         if checkpoint_every:
             c_every = math.gcd(c_every, checkpoint_every)
+        if append and c_every:
+            # a resumed run keeps the rhythm of the run it continues: `every`
+            # counts from step 0 (the C loop counts from this run's start)
+            c_every = math.gcd(c_every, step0) or c_every
         runner = _Runner(self, step0, steps, callback, every, bar, writer, pending, checkpoint,
-                         checkpoint_every)
+                         checkpoint_every, phase=0 if append else None)
         handle = ffi.new_handle(runner)
         spec = ffi.new("mpm_run_spec *")
         spec.n_steps = steps
@@ -849,7 +860,7 @@ class Simulation:
         done = ffi.new("int64_t *", 0)
         status = lib.MPM_OK
         try:
-            if writer is not None:
+            if writer is not None and not (append and writer.last_step is not None):
                 writer.write(self)
             status = lib.mpm_sim_run(self._ctx, self._ptr, spec, done)
             if runner.exc is not None:

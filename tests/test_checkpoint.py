@@ -151,3 +151,70 @@ def test_bad_checkpoint_files(tmp_path):
         pympm.Simulation.resume(tmp_path / "c.h5")
     with pytest.raises(pympm.InvalidInputError, match="checkpoint_every"):
         sim.run(1, checkpoint_every=10)
+
+
+SCENE_TOML = """
+[grid]
+h = 0.1
+nx = 12
+ny = 12
+bc = { ymin = "slip" }
+
+[solver]
+interp = "ugimp"
+dt = 1e-4
+gravity = [0.0, -9.81]
+
+[[material]]
+name = "rubber"
+kind = "elastic"
+E = 1e6
+nu = 0.3
+rho = 1000.0
+
+[[body]]
+shape = "rectangle"
+x0 = 0.4
+y0 = 0.2
+x1 = 0.8
+y1 = 0.6
+material = "rubber"
+velocity = [0.5, -1.0]
+
+[run]
+steps = 3000
+every = 500
+output = "run.h5"
+checkpoint = "run.ck.h5"
+checkpoint_every = 100
+"""
+
+
+def test_command_line_resume(tmp_path):
+    """`pympm run --resume` after a SIGKILL: the same final state and the
+    same snapshots as the uninterrupted run."""
+    (tmp_path / "scene.toml").write_text(SCENE_TOML)
+    whole = tmp_path / "whole"
+    whole.mkdir()
+    (whole / "scene.toml").write_text(SCENE_TOML)
+    cmd = [sys.executable, "-m", "pympm", "run", "--quiet", "scene.toml"]
+    subprocess.run(cmd, cwd=whole, check=True, capture_output=True)
+    child = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    t0 = time.monotonic()
+    while checkpoint_step(tmp_path / "run.ck.h5") < 1200:
+        assert child.poll() is None, child.stderr.read().decode()
+        assert time.monotonic() - t0 < 300
+        time.sleep(0.002)
+    child.kill()
+    child.communicate()
+    r = subprocess.run(cmd + ["--resume"], cwd=tmp_path, check=True, capture_output=True,
+                       text=True)
+    assert '"resumed": true' in r.stdout
+    a = pympm.io.read(whole / "run.h5")
+    b = pympm.io.read(tmp_path / "run.h5")
+    assert [s["step"] for s in a] == [s["step"] for s in b] == list(range(0, 3001, 500))
+    for sa, sb in zip(a, b):
+        for key in ("pos", "vel", "stress", "F"):
+            np.testing.assert_array_equal(sa[key], sb[key])
+    assert (digest(pympm.Simulation.resume(whole / "run.ck.h5"))
+            == digest(pympm.Simulation.resume(tmp_path / "run.ck.h5")))
