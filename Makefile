@@ -32,7 +32,7 @@ HTML    := $(patsubst verification/notebooks/%.py,docs/%.html,$(NOTEBOOKS))
 INTERPS := mpm ugimp gauss1 gauss2 gauss3 gauss4
 
 .PHONY: all setup gsl venv lib py py-noomp ctest test wheel-check report casestudy bench clean \
-        distclean paraview-check
+        distclean paraview-check sanitize fuzz
 
 all: lib py
 
@@ -114,6 +114,65 @@ wheel-check: $(STAMP) | gsl
 	  assert os.path.getsize('run.h5') > 0; \
 	  assert pympm.__file__.startswith('$$tmp/venv/'), pympm.__file__"; \
 	echo "wheel-check: $$(basename "$$tmp"/dist/*.whl) built, installed and run in $$(( $$(date +%s) - start )) s"
+
+# ------------------------------------------------------------------ sanitizers
+# The C core with AddressSanitizer and UndefinedBehaviorSanitizer, in
+# build/asan/ only (build/ and pympm/_mpm*.so stay as they are): the C tests
+# against build/asan/libmpm.so, then pytest against a sanitized copy of the
+# package in build/asan/site (PYMPM_SANITIZE=1), run from that folder so that
+# it, not the in-place build, is imported.  UBSan aborts on its first report
+# (-fno-sanitize-recover), ASan on its first error, both printing a stack.
+# The interpreter is not instrumented: it loads the ASan runtime through
+# LD_PRELOAD, and leak detection is off (Python keeps its objects at exit by
+# design).  pytest runs with -s so that nothing a report prints is captured.
+# SAN_SKIP: the slowest test files, left to `make test`.
+ASAN     := build/asan
+ASAN_SITE := $(ASAN)/site
+SANFLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined \
+            -fno-sanitize-recover=undefined
+ASAN_OBJS := $(patsubst csrc/%.c,$(ASAN)/obj/%.o,$(SRCS))
+ASAN_CTESTS := $(patsubst csrc/tests/%.c,$(ASAN)/tests/%,$(wildcard csrc/tests/t*.c))
+ASAN_ENV  = ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+            UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+SAN_SKIP := test_checkpoint.py test_mohr_coulomb_material.py
+SAN_TESTS = $(filter-out $(addprefix tests/,$(SAN_SKIP) paraview_check.py),$(wildcard tests/test_*.py))
+
+sanitize: setup $(ASAN_CTESTS) $(ASAN_SITE)/.stamp
+	@start=$$(date +%s); set -e; \
+	for t in $(ASAN_CTESTS); do echo "== $$t"; $(ASAN_ENV) ./$$t; done; \
+	echo "sanitize: C tests passed in $$(( $$(date +%s) - start )) s"; \
+	cd $(ASAN_SITE) && $(ASAN_ENV) LD_PRELOAD=$$($(CC) -print-file-name=libasan.so) \
+	  PYTHONPATH=. $(CURDIR)/$(VPY) -c "import pympm; assert pympm.__file__.startswith('$(CURDIR)/$(ASAN_SITE)/'), pympm.__file__" && \
+	$(ASAN_ENV) LD_PRELOAD=$$($(CC) -print-file-name=libasan.so) PYTHONPATH=. \
+	  $(CURDIR)/$(VPY) -m pytest -q -s -p no:cacheprovider -m "not slow" --rootdir=$(CURDIR) \
+	  $(addprefix $(CURDIR)/,$(SAN_TESTS)); \
+	echo "sanitize: C tests and $(words $(SAN_TESTS)) pytest files passed in $$(( $$(date +%s) - start )) s"
+
+$(ASAN)/libmpm.so: $(ASAN_OBJS) | gsl
+	$(CC) -shared $(SANFLAGS) -o $@ $(ASAN_OBJS) $(GSL_LIBS) -lm -fopenmp
+
+$(ASAN)/obj/%.o: csrc/%.c $(HDRS) | gsl
+	@mkdir -p $(@D)
+	$(CC) $(WFLAGS) $(SANFLAGS) -fopenmp $(GSL_CFLAGS) -c $< -o $@
+
+$(ASAN)/tests/%: csrc/tests/%.c $(ASAN)/libmpm.so $(HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(WFLAGS) $(SANFLAGS) -fopenmp -Icsrc $(GSL_CFLAGS) $< -o $@ \
+	  -L$(ASAN) -lmpm -Wl,-rpath,'$$ORIGIN/..' $(GSL_LIBS) -lm -fopenmp
+
+$(ASAN_SITE)/.stamp: $(PKG_DEPS) $(STAMP) | gsl
+	rm -rf $(ASAN_SITE)
+	PYMPM_NATIVE=1 PYMPM_SANITIZE=1 $(PIP) --target $(ASAN_SITE) .
+	@touch $@
+
+# ------------------------------------------------------------------ fuzzing
+# tests/test_fuzz.py (part of `make test`, a few hundred examples, fixed
+# seed) with the hypothesis profile "fuzz": >= 20 000 examples in all, still
+# derandomized so that a failure is reproduced by the same command.
+fuzz: setup py
+	@start=$$(date +%s); \
+	PYMPM_FUZZ=fuzz $(VPY) -m pytest -q -p no:cacheprovider tests/test_fuzz.py && \
+	echo "fuzz: $$(( $$(date +%s) - start )) s"
 
 # ------------------------------------------------------------------ report
 report: setup lib py casestudy $(HTML)

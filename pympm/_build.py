@@ -15,6 +15,9 @@ Compiler flags, chosen by environment variables at build time:
 - ``PYMPM_NATIVE=1``: ``-march=native`` (this CPU only; ``make`` uses it).
 - ``PYMPM_OPENMP=0``: no OpenMP threads (``-fopenmp-simd`` keeps the
   ``omp simd`` loops vectorised), for ``make bench``'s comparison.
+- ``PYMPM_SANITIZE=1``: AddressSanitizer and UndefinedBehaviorSanitizer
+  (``-O1 -g``, UBSan aborting on the first report), for ``make sanitize``;
+  the interpreter must load the ASan runtime first (``LD_PRELOAD``).
 
 GSL is found through ``gsl-config``; without it (or without its headers) the
 build stops with one line naming Debian's ``libgsl-dev``.
@@ -32,6 +35,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CSRC = os.path.join(ROOT, "csrc")
 #: The portable baseline of the default build (x86-64 only).
 BASELINE = "x86-64-v2"
+#: Flags of the sanitized build (PYMPM_SANITIZE=1); the later -O1 wins over -O3.
+SANITIZE = ["-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined",
+            "-fno-sanitize-recover=undefined"]
 
 
 def _flag(name, default):
@@ -68,6 +74,7 @@ def package_ffi():
     """The cffi builder of ``pympm._mpm`` (setup.py's ``cffi_modules``)."""
     cflags, libs = gsl_flags()
     omp = ["-fopenmp"] if _flag("PYMPM_OPENMP", "1") else ["-fopenmp-simd"]
+    san = SANITIZE if _flag("PYMPM_SANITIZE", "0") else []
     ffi = cffi.FFI()
     with open(os.path.join(CSRC, "mpm_api.h")) as f:
         ffi.cdef(f.read())
@@ -78,6 +85,6 @@ def package_ffi():
     ffi.set_source("pympm._mpm", '#include "mpm.h"', sources=sources,
                    include_dirs=["csrc"],
                    extra_compile_args=["-std=c99", "-O3", "-fno-trapping-math"]
-                   + arch_flags() + omp + cflags,
-                   extra_link_args=omp + libs + ["-lm"])
+                   + arch_flags() + omp + cflags + san,
+                   extra_link_args=omp + libs + ["-lm"] + san)
     return ffi

@@ -1,8 +1,8 @@
 """Background grid description, interpolation names and ``interp_weights``."""
 import numpy as np
 
-from ._core import (InvalidInputError, _check, as_f64, as_number, c_double_ptr, context,
-                    ffi, lib)
+from ._core import (InvalidInputError, _check, as_count, as_f64, as_number, c_double_ptr,
+                    context, ffi, lib)
 
 __all__ = ["Grid", "interp_weights", "parse_interp", "interp_name",
            "INTERPS", "SCHEMES", "BC_NAMES", "SIDES"]
@@ -74,24 +74,25 @@ class Grid:
     """
 
     def __init__(self, origin=(0.0, 0.0), h=None, nx=None, ny=None, bc=None, wall_mu=None):
-        o = np.asarray(origin, dtype=np.float64)
+        o = as_f64(origin, name="origin")
         if o.shape != (2,) or not np.all(np.isfinite(o)):
             raise InvalidInputError(f"origin: expected two finite numbers, got {origin!r}")
-        if h is None or not (np.isfinite(float(h)) and float(h) > 0):
-            raise InvalidInputError(f"h: cell size must be > 0, got {h!r}")
+        as_number(h, "h", strict=True, what="a cell size [m]")
         for name, v in (("nx", nx), ("ny", ny)):
-            if v is None or int(v) != v or int(v) < 1:
-                raise InvalidInputError(f"{name}: number of cells must be an integer >= 1, got {v!r}")
+            as_count(v, name, minimum=1)
         self.origin = (float(o[0]), float(o[1]))
         self.h = float(h)
         self.nx, self.ny = int(nx), int(ny)
         self.bc = {s: "free" for s in SIDES}
+        for name, d in (("bc", bc), ("wall_mu", wall_mu)):
+            if not isinstance(d, (dict, type(None))):
+                raise InvalidInputError(f"{name}: expected a dict side -> value, got {d!r}")
         for side, kind in (bc or {}).items():
             key = SIDE_ALIASES.get(side, side)
             if key not in SIDES:
                 raise InvalidInputError(f"bc: unknown side {side!r} (use xmin, xmax, ymin, ymax "
                                         "or left, right, bottom, top)")
-            if kind not in BC_NAMES:
+            if not isinstance(kind, str) or kind not in BC_NAMES:
                 raise InvalidInputError(f"bc[{side!r}]: unknown condition {kind!r} "
                                         "(use free, fixed, slip, friction)")
             self.bc[key] = kind

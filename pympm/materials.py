@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._core import InvalidInputError, as_number, lib
+from ._core import InvalidInputError, as_number, as_real, lib
 
 __all__ = ["Material", "Elastic", "MohrCoulomb", "register", "REGISTRY", "from_dict"]
 
@@ -82,8 +82,8 @@ class Elastic(Material):
     """
 
     def __init__(self, E, nu, rho):
-        self.E = float(E)
-        self.nu = float(nu)
+        self.E = as_real(E, "E")
+        self.nu = as_real(nu, "nu")
         self.rho = as_number(rho, "rho", strict=True)
 
     def __repr__(self):
@@ -142,11 +142,11 @@ class MohrCoulomb(Elastic):
 
     def __init__(self, E, nu, rho, c, phi, psi=0.0, e0=0.5, e_max=0.0):
         super().__init__(E, nu, rho)
-        self.c = float(c)
-        self.phi = float(phi)
-        self.psi = float(psi)
-        self.e0 = float(e0)
-        self.e_max = float(e_max)
+        self.c = as_real(c, "c")
+        self.phi = as_real(phi, "phi")
+        self.psi = as_real(psi, "psi")
+        self.e0 = as_real(e0, "e0")
+        self.e_max = as_real(e_max, "e_max")
 
     def void_ratio(self, J):
         """Void ratio e = (1 + e0) J - 1 for det F = J [-]."""
