@@ -132,9 +132,13 @@ SANFLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined \
             -fno-sanitize-recover=undefined
 ASAN_OBJS := $(patsubst csrc/%.c,$(ASAN)/obj/%.o,$(SRCS))
 ASAN_CTESTS := $(patsubst csrc/tests/%.c,$(ASAN)/tests/%,$(wildcard csrc/tests/t*.c))
+# GOMP_SPINCOUNT as pympm/_core.py sets it for Python: the C tests' 2-thread
+# runs otherwise spin-wait for their partner on a loaded machine.
 ASAN_ENV  = ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
-            UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-SAN_SKIP := test_checkpoint.py test_mohr_coulomb_material.py
+            UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 GOMP_SPINCOUNT=10000
+# test_walls: minutes even unsanitized; test_package: the installed package
+# and wheel, not the copy in $(ASAN_SITE).
+SAN_SKIP := test_walls.py test_package.py
 SAN_TESTS = $(filter-out $(addprefix tests/,$(SAN_SKIP) paraview_check.py),$(wildcard tests/test_*.py))
 
 sanitize: setup $(ASAN_CTESTS) $(ASAN_SITE)/.stamp
@@ -142,8 +146,8 @@ sanitize: setup $(ASAN_CTESTS) $(ASAN_SITE)/.stamp
 	for t in $(ASAN_CTESTS); do echo "== $$t"; $(ASAN_ENV) ./$$t; done; \
 	echo "sanitize: C tests passed in $$(( $$(date +%s) - start )) s"; \
 	cd $(ASAN_SITE) && $(ASAN_ENV) LD_PRELOAD=$$($(CC) -print-file-name=libasan.so) \
-	  PYTHONPATH=. $(CURDIR)/$(VPY) -c "import pympm; assert pympm.__file__.startswith('$(CURDIR)/$(ASAN_SITE)/'), pympm.__file__" && \
-	$(ASAN_ENV) LD_PRELOAD=$$($(CC) -print-file-name=libasan.so) PYTHONPATH=. \
+	  PYTHONPATH=$(CURDIR)/$(ASAN_SITE) $(CURDIR)/$(VPY) -c "import pympm; assert pympm.__file__.startswith('$(CURDIR)/$(ASAN_SITE)/'), pympm.__file__" && \
+	$(ASAN_ENV) LD_PRELOAD=$$($(CC) -print-file-name=libasan.so) PYTHONPATH=$(CURDIR)/$(ASAN_SITE) \
 	  $(CURDIR)/$(VPY) -m pytest -q -s -p no:cacheprovider -m "not slow" --rootdir=$(CURDIR) \
 	  $(addprefix $(CURDIR)/,$(SAN_TESTS)); \
 	echo "sanitize: C tests and $(words $(SAN_TESTS)) pytest files passed in $$(( $$(date +%s) - start )) s"
@@ -167,7 +171,7 @@ $(ASAN_SITE)/.stamp: $(PKG_DEPS) $(STAMP) | gsl
 
 # ------------------------------------------------------------------ fuzzing
 # tests/test_fuzz.py (part of `make test`, a few hundred examples, fixed
-# seed) with the hypothesis profile "fuzz": >= 20 000 examples in all, still
+# seed) with the hypothesis profile "fuzz": 21 000 examples in all, still
 # derandomized so that a failure is reproduced by the same command.
 fuzz: setup py
 	@start=$$(date +%s); \

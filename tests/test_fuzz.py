@@ -38,8 +38,9 @@ import pympm
 from pympm import cli, geometry
 
 PROFILE = os.environ.get("PYMPM_FUZZ", "ci")
-#: examples per test: ci, fuzz (5 tests: 5 x 4 400 = 22 000 with fuzz)
-EXAMPLES = int(os.environ.get("PYMPM_FUZZ_EXAMPLES", {"ci": 60, "fuzz": 4400}[PROFILE]))
+#: examples per test: ci, fuzz (3 x 7 000 with fuzz, plus test_constructors,
+#: which runs out of distinct values first); PYMPM_FUZZ_EXAMPLES overrides
+EXAMPLES = int(os.environ.get("PYMPM_FUZZ_EXAMPLES", {"ci": 60, "fuzz": 7000}[PROFILE]))
 HANG_S = 120.0
 TALLY_ONLY = PROFILE == "fuzz"
 _COMMON = dict(derandomize=True, deadline=None, database=None, print_blob=True,
