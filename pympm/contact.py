@@ -7,7 +7,7 @@ they do not interpenetrate, slide with Coulomb friction or stick, and
 separate freely.  Without it, all bodies share one field (the original
 MPM, in which bodies touching one cell early and may stick together).
 """
-from ._core import InvalidInputError, as_number
+from ._core import InvalidInputError, as_count, as_number
 
 __all__ = ["Contact", "NORMALS", "DETECT", "MAX_BODIES"]
 
@@ -81,7 +81,7 @@ class Contact:
             raise InvalidInputError(f"min_share: {min_share!r} must lie in [0, 0.5)")
         self.body_normals = {}
         for b, vec in (body_normals or {}).items():
-            b = int(b)
+            b = as_count(b, "body_normals")
             if not 0 <= b < MAX_BODIES:
                 raise InvalidInputError(f"body_normals: body id {b} outside 0..{MAX_BODIES - 1}")
             try:
@@ -99,14 +99,14 @@ class Contact:
         self.pairs = {}
         for key, mu in (pairs or {}).items():
             try:
-                a, b = (int(k) for k in key)
+                a, b = (as_count(k, f"pairs[{key!r}]") for k in key)
             except (TypeError, ValueError):
                 raise InvalidInputError(f"pairs: keys must be pairs of body ids, got {key!r}")
             for v in (a, b):
                 if not 0 <= v < MAX_BODIES:
                     raise InvalidInputError(f"pairs[{key!r}]: body id {v} outside 0..{MAX_BODIES - 1}")
             self.pairs[(min(a, b), max(a, b))] = as_number(mu, f"pairs[{key!r}]")
-        self.order = [] if order is None else [int(b) for b in order]
+        self.order = [] if order is None else [as_count(b, "order") for b in order]
         if len(set(self.order)) != len(self.order):
             raise InvalidInputError(f"order: a body is listed twice in {order!r}")
         for b in self.order:
