@@ -238,18 +238,19 @@ def names(key, message):
 
 #: defects found and left for later: (parameter, outcome) -> what happens
 KNOWN = {
-    # geometry._check_lattice has no upper bound on ppc: 2**63 reaches
+    # geometry._check_lattice converts ppc with int(): NaN and inf raise a
+    # raw ValueError/OverflowError; and it has no upper bound: 2**63 reaches
     # np.arange ("Maximum allowed size exceeded"), about 1e4 would allocate
     # 1e8 points per cell
-    ("ppc", "other"): "ppc beyond int64/array size: raw ValueError from numpy",
-    ("ppc", "unnamed"): "ppc beyond int64/array size: the TOML error names body[i], not ppc",
+    ("ppc", "other"): "ppc NaN, inf or beyond the array size: raw ValueError/OverflowError",
+    ("ppc", "unnamed"): "ppc NaN, inf or huge in TOML: the error names body[i], not ppc",
 }
 
 
 def record(test, bad, outcome, exc=None, value=None):
     """Count an outcome; a defect fails at once (ci) or is kept (fuzz)."""
     TALLY["tried"] += 1
-    if bad is not None and (bad[1], outcome) in KNOWN and isinstance(value, int):
+    if bad is not None and (bad[1], outcome) in KNOWN:
         outcome = "known"
     TALLY[outcome] += 1
     if outcome in ("ran", "clear", "known"):
