@@ -158,7 +158,7 @@ def scenes(draw, invalid=True):
     options = [
         ("grid", "origin", bad([NAN, 0.0], [0.0, INF], [1.0, 2.0, 3.0], "ab", base=[])),
         ("grid", "h", bad(0.0, -0.1)),
-        ("grid", "nx", bad(0, -3, 10 ** 6, base=NOT_A_COUNT)),
+        ("grid", "nx", bad(0, -3, 10 ** 9, base=NOT_A_COUNT)),   # 1e9 x 8 cells: too large
         ("grid", "ny", bad(0, -1, base=NOT_A_COUNT)),
         ("grid", "bc", bad({"north": "fixed"}, {"ymin": "sticky"}, {"ymin": 1}, {"ymin": [1]},
                            ["ymin"], "ymin", base=[])),
@@ -197,7 +197,8 @@ def scenes(draw, invalid=True):
     if fric:
         options.append(("grid", "wall_mu", st.sampled_from(
             [{fric[0]: v} for v in (-1.0, NAN, INF, "x", None, [0.1])])))
-    free = [s for s in ("xmin", "xmax", "ymin", "ymax") if grid.get("bc", {}).get(s) is None]
+    named = {pympm.grid.SIDE_ALIASES.get(s, s) for s in bc}
+    free = [s for s in ("xmin", "xmax", "ymin", "ymax") if s not in named]
     if free:
         options.append(("grid", "wall_mu", st.just({free[0]: 0.3})))  # not a friction side
     if "contact" in case:
@@ -497,7 +498,8 @@ def calls(draw):
                 kw[k] = draw({"steps": bad(-1, base=NOT_A_COUNT),
                               "every": bad(-1, base=NOT_A_COUNT),
                               "checkpoint_every": bad(-1, base=NOT_A_COUNT),
-                              "stop_ratio": bad(-1.0), "t_end": bad(-1.0),
+                              "stop_ratio": bad(-1.0),
+                              "t_end": bad(-1.0, base=[NAN, INF, "x", [1.0], HUGER]),
                               "snapshots": bad([NAN], [INF], 5.0, base=[])}[k])
                 b = ("run", k)
             out.append(("run", kw, b))
