@@ -120,7 +120,8 @@ wheel-check: $(STAMP) | gsl
 # build/asan/ only (build/ and pympm/_mpm*.so stay as they are): the C tests
 # against build/asan/libmpm.so, then pytest against a sanitized copy of the
 # package in build/asan/site (PYMPM_SANITIZE=1), run from that folder so that
-# it, not the in-place build, is imported.  UBSan aborts on its first report
+# it, not the in-place build, is imported (the repository root comes after it
+# on PYTHONPATH, for verification/).  UBSan aborts on its first report
 # (-fno-sanitize-recover), ASan on its first error, both printing a stack.
 # The interpreter is not instrumented: it loads the ASan runtime through
 # LD_PRELOAD, and leak detection is off (Python keeps its objects at exit by
@@ -147,7 +148,7 @@ sanitize: setup $(ASAN_CTESTS) $(ASAN_SITE)/.stamp
 	echo "sanitize: C tests passed in $$(( $$(date +%s) - start )) s"; \
 	cd $(ASAN_SITE) && $(ASAN_ENV) LD_PRELOAD=$$($(CC) -print-file-name=libasan.so) \
 	  PYTHONPATH=$(CURDIR)/$(ASAN_SITE) $(CURDIR)/$(VPY) -c "import pympm; assert pympm.__file__.startswith('$(CURDIR)/$(ASAN_SITE)/'), pympm.__file__" && \
-	$(ASAN_ENV) LD_PRELOAD=$$($(CC) -print-file-name=libasan.so) PYTHONPATH=$(CURDIR)/$(ASAN_SITE) \
+	$(ASAN_ENV) LD_PRELOAD=$$($(CC) -print-file-name=libasan.so) PYTHONPATH=$(CURDIR)/$(ASAN_SITE):$(CURDIR) \
 	  $(CURDIR)/$(VPY) -m pytest -q -s -p no:cacheprovider -m "not slow" --rootdir=$(CURDIR) \
 	  $(addprefix $(CURDIR)/,$(SAN_TESTS)); \
 	echo "sanitize: C tests and $(words $(SAN_TESTS)) pytest files passed in $$(( $$(date +%s) - start )) s"

@@ -303,7 +303,7 @@ def test_set_solver_switches_between_fixed_and_automatic_dt():
 
 
 def test_toml_conversion_errors_are_pympm_errors():
-    cases = [(("grid", "nx"), math.nan, "grid"), (("grid", "h"), "x", "grid"),
+    cases = [(("grid", "nx"), math.nan, "nx"), (("grid", "h"), "x", "h"),
              (("solver", "dt"), "fast", "dt"), (("solver", "threads"), math.inf, "threads")]
     for (table, key), value, name in cases:
         d = scene_dict()
