@@ -24,7 +24,10 @@ from .grid import Grid, interp_weights
 from .materials import Elastic, Material, MohrCoulomb
 from .plasticity import mohr_coulomb_return
 from .scene_file import load_scene
-from .sim import NotSettledWarning, Scene, Simulation
+from .regions import VelocityRegion
+from .running import NotSettledWarning
+from .scene import Scene
+from .simulation import Simulation
 
 
 def openmp():
@@ -41,6 +44,7 @@ __all__ = [
     "__version__", "MpmError", "OutOfMemoryError", "InvalidInputError", "BoundsError",
     "JacobianError", "NonFiniteError", "ConvergenceError", "OutputError", "RunInterrupted",
     "UnstableError", "geometry", "io", "Contact", "ParticleSet", "Grid", "interp_weights", "Elastic", "MohrCoulomb",
-    "Material", "load_scene", "Scene", "Simulation", "NotSettledWarning", "openmp",
+    "Material", "load_scene", "Scene", "Simulation", "NotSettledWarning", "VelocityRegion",
+    "openmp",
     "c_version",
 ]

@@ -6,7 +6,8 @@
     [grid.bc]   xmin/xmax/ymin/ymax (or left/right/bottom/top) = "free"|"fixed"|"slip"|"friction"
                 (a table naming at least one side; without it every side is free)
     [grid.wall_mu]  side = friction coefficient of a "friction" side
-    [solver]    interp, scheme, dt, pic, gravity, damping, mass_tol, threads
+    [solver]    the solver keys of Scene (pympm.solver.KEYS: interp, scheme, dt, dt_max,
+                courant, pic, gravity, damping, mass_tol, threads), and n_state
     [[material]] name, kind = "elastic", E, nu, rho
     [[body]]    shape = "rectangle" (x0, y0, x1, y1) | "disk" (cx, cy, r)
                 | "polygon" (vertices), ppc, material (a name), velocity, stress,
@@ -31,7 +32,9 @@ from ._core import InvalidInputError, MpmError, as_count, as_number
 from .contact import Contact
 from .grid import Grid
 from .materials import from_dict
-from .sim import Scene, run_counts
+from .running import run_counts
+from .scene import Scene
+from .solver import SOLVER_KEYS
 
 __all__ = ["load_scene", "scene_from_dict"]
 
@@ -39,7 +42,7 @@ TOP = {"grid", "solver", "material", "body", "run", "contact"}
 GRID = {"origin", "h", "nx", "ny", "bc", "wall_mu"}
 CONTACT = {"friction", "pairs", "order", "normals", "gap", "min_share", "body_normals",
            "detect"}
-SOLVER = {"interp", "scheme", "dt", "pic", "gravity", "damping", "mass_tol", "threads", "n_state"}
+SOLVER = set(SOLVER_KEYS) | {"n_state"}
 RUN = {"t_end", "steps", "every", "output", "stop_ratio", "max_energy_growth", "checkpoint",
        "checkpoint_every"}
 SHAPES = {"rectangle": ("x0", "y0", "x1", "y1"), "disk": ("cx", "cy", "r"),
