@@ -26,13 +26,10 @@ import math
 import os
 import time
 
+from verification.cases import quick  # noqa: F401  (quick mode, PYMPM_QUICK=1)
+
 UNSTABLE_NAMES = ("UnstableError", "JacobianError", "NonFiniteError", "BoundsError",
                   "ConvergenceError")
-
-
-def quick_env():
-    """True when PYMPM_QUICK=1 (the tests' low-resolution mode)."""
-    return os.environ.get("PYMPM_QUICK", "") not in ("", "0")
 
 
 def load():

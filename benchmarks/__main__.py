@@ -13,7 +13,7 @@ import sys
 
 import pympm
 
-from . import Timer, load, quick_env
+from . import Timer, load, quick
 from . import accuracy, scaling, stability
 
 PARTS = {"accuracy": accuracy.run_all, "stability": stability.run_all,
@@ -50,7 +50,7 @@ def _write(path, out):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
-    ap.add_argument("--quick", action="store_true", default=quick_env(),
+    ap.add_argument("--quick", action="store_true", default=quick(),
                     help="a handful of points per sweep (also PYMPM_QUICK=1)")
     ap.add_argument("--out", default="docs/benchmarks.json")
     ap.add_argument("--only", default=",".join(PARTS),

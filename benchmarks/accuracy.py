@@ -35,11 +35,11 @@ import math
 import time
 
 import pympm
-from verification.cases import bar, column, disks, footing, incline
+from pympm.grid import INTERPS
+from verification.cases import INTERP_KINDS, bar, column, disks, footing, incline
 
 from . import Timer, cheapest, load, pareto_front
 
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 PIC = 0.05                   # PIC fraction of the "usf+pic" variant [-]
 TARGETS = (0.1, 0.01, 0.001)
 REPEATS = 3
@@ -147,7 +147,7 @@ GRIDS = {
             ((256,), (1, 2, 3), INTERPS[:4], _schemes()),
             ((256,), (1, 2), INTERPS[4:], _schemes())],
     "column": [((16, 32, 64), (2,), INTERPS, _schemes(pic=False)),
-               ((16, 32, 64), (1, 3), ("mpm", "ugimp", "gauss2"), _schemes(pic=False)[:1]),
+               ((16, 32, 64), (1, 3), INTERP_KINDS, _schemes(pic=False)[:1]),
                ((128,), (2,), ("mpm", "ugimp", "gauss1"), _schemes(pic=False)[:1])],
     # h = 0.0125 (uGIMP, MUSL) took 242 s under load 5 and gave 0.0031, more
     # than every coarser run: the slide error does not converge in h here
@@ -161,13 +161,13 @@ GRIDS = {
                 ((16,), (2,), ("ugimp",), [("musl", 0.0)])],
     # gauss1 is MPM bit for bit; h = 0.00625 only with the displacement test
     # (every run without it fails from h = 0.025 on)
-    "disks": [((0.05, 0.025, 0.0125), (2,), ("mpm", "ugimp", "gauss2"), _schemes(pic=False),
+    "disks": [((0.05, 0.025, 0.0125), (2,), INTERP_KINDS, _schemes(pic=False),
                ("domains", "velocity", "gap1")),
               ((0.00625,), (2,), ("ugimp", "gauss2"), _schemes(pic=False)[:1], ("gap1",)),
               ((0.05, 0.025), (2,), ("mpm", "ugimp"), _schemes(pic=False)[:1], ("1field",))],
 }
 QUICK_GRIDS = {
-    "bar": [((8, 16), (2,), ("mpm", "ugimp", "gauss2"), [("usf", 0.0), ("musl", 0.0)])],
+    "bar": [((8, 16), (2,), INTERP_KINDS, [("usf", 0.0), ("musl", 0.0)])],
     "column": [((16,), (2,), ("ugimp",), [("usf", 0.0)])],
     "incline": [],
     "footing": [],

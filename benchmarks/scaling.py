@@ -25,11 +25,15 @@ import numpy as np
 import pympm
 from pympm import bench
 from pympm.geometry import rectangle
+from verification.cases import INTERP_KINDS
 
 from . import Timer, load
 
 NS = (1000, 3000, 10000, 30000, 100000, 300000, 1000000)
-INTERPS = ("mpm", "ugimp", "gauss2")
+#: The N x threads sweep times one interpolation of each kind of stencil
+#: (4, 9 and 16 nodes), not all of pympm.grid.INTERPS: the cost of a step
+#: follows the nodes a particle touches, and the sweep is the longest here.
+INTERPS = INTERP_KINDS
 THREADS = (1, 2)
 REPEATS = 3
 N_REPEATS = 2               # repeats per point of the N sweep

@@ -43,12 +43,12 @@ import math
 import numpy as np
 
 import pympm
+from pympm.grid import INTERPS
 from pympm.geometry import rectangle
-from verification.cases import bar, incline
+from verification.cases import INTERP_KINDS, bar, incline
 
 from . import UNSTABLE_NAMES, Timer, load
 
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 GROWTH = 2.0            # max_energy_growth [-]
 EVERY = 5               # energy test interval [steps]
 COURANTS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5,
@@ -291,7 +291,7 @@ def contrast_run(interp, ratio, courant, auto=False, ppc=2):
     return rec
 
 
-def contrast_sweep(interps=("mpm", "ugimp", "gauss2"), ratios=RATIOS,
+def contrast_sweep(interps=INTERP_KINDS, ratios=RATIOS,
                    courants=CONTRAST_COURANTS, log=None):
     recs = []
     for interp in interps:
@@ -373,7 +373,7 @@ def slide_run(interp, courant):
     return rec
 
 
-def slide_sweep(interps=("mpm", "ugimp", "gauss2"), courants=SLIDE_COURANTS, log=None):
+def slide_sweep(interps=INTERP_KINDS, courants=SLIDE_COURANTS, log=None):
     recs = []
     for interp in interps:
         for c in courants:
@@ -389,7 +389,7 @@ def slide_sweep(interps=("mpm", "ugimp", "gauss2"), courants=SLIDE_COURANTS, log
 QUICK = dict(interps=("mpm", "ugimp"), ppcs=(2,), courants=(0.3, 3.0), bisect=1)
 # The update schemes beside USF (the block only; USF has the full map above)
 SCHEMES = ("usf", "usl", "musl")
-SCHEME_SWEEP = dict(interps=("mpm", "ugimp", "gauss2"), ppcs=(1, 2, 4))
+SCHEME_SWEEP = dict(interps=INTERP_KINDS, ppcs=(1, 2, 4))
 QUICK_SCHEMES = dict(interps=("ugimp",), ppcs=(2,), courants=(0.3, 3.0), bisect=1)
 QUICK_SLIDE = dict(interps=("ugimp",), courants=(0.6,))
 

@@ -1,32 +1,37 @@
 """Every registered verification case meets its tolerance at its default
-parameters; no case file is left unregistered."""
+parameters (``check``, the criterion its notebook ends with); no case file
+is left unregistered, and every case has the layout of cases/TEMPLATE.py."""
 import importlib
 import pathlib
 
 import pytest
 
-from verification.cases import CASES
+from verification.cases import CASES, INTERP_KINDS
 
 HERE = pathlib.Path(__file__).parent
 
 
 def test_every_case_file_is_registered():
-    files = {p.stem for p in (HERE / "cases").glob("*.py") if p.stem != "__init__"}
+    files = {p.stem for p in (HERE / "cases").glob("*.py") if p.stem not in ("__init__", "TEMPLATE")}
     assert files == set(CASES), f"unregistered: {files - set(CASES)}, missing: {set(CASES) - files}"
+
+
+#: What every case module provides (the layout of cases/TEMPLATE.py).
+LAYOUT = ("Params", "QUICK", "TOL", "run", "error", "check")
+
+
+@pytest.mark.parametrize("name", CASES + ["TEMPLATE"])
+def test_case_has_the_template_layout(name):
+    mod = importlib.import_module(f"verification.cases.{name}")
+    missing = [a for a in LAYOUT if not hasattr(mod, a)]
+    assert not missing, f"{name} lacks {missing}"
+    assert mod.__doc__ and "\n\n" in mod.__doc__.strip(), f"{name}: no module docstring"
 
 
 @pytest.mark.parametrize("name", CASES)
 def test_case_within_tolerance(name):
     mod = importlib.import_module(f"verification.cases.{name}")
-    result = mod.run(mod.Params())
-    err = mod.error(result)
-    assert err < mod.TOL, f"{name}: error {err:.3e} >= tolerance {mod.TOL:.3e}"
-
-
-def test_bar_energy_drift():
-    from verification.cases import bar
-    drift = bar.energy_drift(bar.run(bar.Params()))
-    assert abs(drift) < bar.ENERGY_TOL, f"bar: energy drift per period {drift:.2e}"
+    mod.check(mod.run(mod.Params()))
 
 
 def test_column_light_nodes():
@@ -34,12 +39,11 @@ def test_column_light_nodes():
     throwing particles off, with the default light-node threshold."""
     from verification.cases import column
     r = column.run(column.Params(config="light"))
-    assert r.settled, f"light column did not settle: {r.failure or r.energy}"
+    column.check(r)
     assert column.speed_ratio(r) < column.SPEED_TOL
-    assert column.error(r) < column.TOL
 
 
-@pytest.mark.parametrize("interp", ["mpm", "ugimp", "gauss2"])
+@pytest.mark.parametrize("interp", INTERP_KINDS)
 def test_column_converges_without_cell_crossing(interp):
     """With settlement far below h the sigma_yy error falls at first order."""
     from verification.cases import column

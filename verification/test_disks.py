@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import pytest
 
+from verification.cases import INTERP_KINDS
 from verification.cases import disks as case
 
 
@@ -42,7 +43,7 @@ def test_contact_flip_ugimp(contact_run):
     assert 0.0 < case.energy_loss(r) < case.ENERGY_TOL, case.energy_loss(r)
 
 
-@pytest.mark.parametrize("interp", ["mpm", "ugimp", "gauss2"])
+@pytest.mark.parametrize("interp", INTERP_KINDS)
 @pytest.mark.parametrize("h", [0.05, 0.025, 0.0125])
 def test_collision_completes_on_every_grid(h, interp):
     """The Sulsky collision on 20, 40 and 80 cells a side with the default

@@ -28,10 +28,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import pympm
+from pympm.grid import INTERPS
 from pympm.geometry import rectangle
-from verification.convergence import fit_order
+from verification.cases import fit_order, within
 
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 
 
 @dataclass
@@ -194,6 +194,14 @@ def run(params=None):
 def error(result):
     """RMS over the samples of the relative velocity L2 error [-]."""
     return float(np.sqrt(np.mean(result.err ** 2)))
+
+
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL and |energy drift per period| < ENERGY_TOL."""
+    drift = energy_drift(result)
+    assert abs(drift) < ENERGY_TOL, f"bar: energy drift per period {drift:.2e}"
+    return within("bar", error(result), TOL)
 
 
 def energy_drift(result):

@@ -46,10 +46,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import pympm
+from pympm.grid import INTERPS
 from pympm.geometry import ParticleSet, rectangle
-from verification.convergence import fit_order
+from verification.cases import fit_order, within
 
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 
 
 @dataclass
@@ -263,6 +263,13 @@ def error(result, base_skip=None):
     m = result.Y >= base_skip
     ex = exact(result.Y[m], p)
     return _rel(result.vol0[m], result.stress[1][m], ex["syy"])
+
+
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: the column settled and error(result) < TOL."""
+    assert result.settled, f"column did not settle: {result.failure or result.energy}"
+    return within("column", error(result), TOL)
 
 
 def lateral_error(result):

@@ -53,6 +53,7 @@ import numpy as np
 
 import pympm
 from pympm.geometry import ParticleSet, rectangle
+from verification.cases import within
 
 G = 9.81
 
@@ -158,6 +159,12 @@ def error(r):
     loose = np.nanmean(r.v_loose[half]) / p.plate_v
     dense = np.abs(r.v_dense[half]).max() / p.plate_v
     return max(LOOSE_MIN / loose if loose > 0 else np.inf, dense / DENSE_MAX)
+
+
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("cutoff", error(result), TOL)
 
 
 def dilatancy(psi_deg):

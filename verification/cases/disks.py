@@ -53,6 +53,7 @@ import numpy as np
 
 import pympm
 from pympm.geometry import disk
+from verification.cases import within
 
 
 @dataclass
@@ -299,6 +300,12 @@ def error(result):
     return momentum_error(result)
 
 
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("disks", error(result), TOL)
+
+
 def _first(t, mask):
     return float(t[np.argmax(mask)]) if np.any(mask) else float("nan")
 
@@ -376,7 +383,3 @@ def pic_sweep(params=None, pics=(0.0, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1
     """summary() for each PIC fraction, with contact and with one field."""
     p = params or Params()
     return [summary(run(replace(p, pic=a, contact=c))) for c in contacts for a in pics]
-
-
-def quick_params():
-    return replace(Params(), **QUICK)

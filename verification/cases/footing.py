@@ -59,6 +59,7 @@ import numpy as np
 
 import pympm
 from pympm.geometry import rectangle
+from verification.cases import within
 
 
 @dataclass
@@ -215,6 +216,12 @@ def error(result):
     if result.failure:
         return float("inf")
     return abs(limit_load(result) / exact(result.params) - 1.0)
+
+
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("footing", error(result), TOL)
 
 
 def kinetic_ratio(result):

@@ -63,8 +63,9 @@ import time
 import numpy as np
 
 import pympm
+from pympm.grid import INTERPS
+from verification.cases import within
 
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 EPS = np.finfo(float).eps
 REFERENCE = {  # REFERENCES.md Section 3 item 3, 1D, 13 % stretch, max |f_int| / sigma
     "mpm": 0.565, "ugimp": 0.073, "gauss1": 0.565, "gauss2": 0.282, "gauss4": 0.197,
@@ -326,5 +327,7 @@ def error(result):
 TOL = 1.0
 
 
-def quick_params():
-    return replace(Params(), **QUICK)
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("homogeneous", error(result), TOL)

@@ -69,7 +69,7 @@ import numpy as np
 import pympm
 from pympm.geometry import rectangle
 
-from . import quick
+from . import overrides, within
 
 G = 9.81
 
@@ -201,6 +201,12 @@ def error(r):
     return abs(r.s[-1] - r.s_exact[-1]) / r.s_exact[-1]
 
 
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("incline", error(result), TOL)
+
+
 def acceleration(r):
     """Sliding acceleration from a quadratic fit over the second half of the
     run, and its relative error against g (sin theta - mu cos theta)."""
@@ -215,7 +221,7 @@ def sweep_mu(mus=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7), **kw):
     """Final displacement against mu: list of (mu, s, s_exact)."""
     out = []
     for mu in mus:
-        r = run(Params(mu=mu, **{**(QUICK if quick() else {}), **kw}))
+        r = run(Params(mu=mu, **{**overrides(QUICK), **kw}))
         out.append((mu, r.s[-1], r.s_exact[-1], r))
     return out
 

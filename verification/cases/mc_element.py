@@ -86,6 +86,7 @@ import time
 import numpy as np
 
 import pympm
+from verification.cases import within, yield_f
 
 #: name -> (c [Pa], phi [deg], psi [deg]); sand and clay from the seed (Section 3.2).
 MATERIALS = {
@@ -150,14 +151,6 @@ def exact(params, name, test="biaxial", s_mean=None):
     sm = -p0 if s_mean is None else s_mean
     ph = math.radians(phi)
     return {"tau": c * math.cos(ph) - sm * math.sin(ph), "ratio": spsi}
-
-
-def yield_f(sig, c, phi):
-    """Seed Eq. 32 for stresses (..., 4) [Pa]: (s3 - s1)/2 + (s3 + s1) sin phi / 2 - c cos phi."""
-    s = principal(sig)
-    ph = math.radians(phi)
-    return 0.5 * (s[..., 2] - s[..., 0]) + 0.5 * (s[..., 2] + s[..., 0]) * math.sin(ph) \
-        - c * math.cos(ph)
 
 
 def principal(sig):
@@ -314,7 +307,7 @@ def analyse(h, params, name):
     ang = lambda a: 0.5 * np.degrees(np.arctan2(2 * a[:, 3], a[:, 0] - a[:, 1]))
     return {"S": S, "trial": trial, "region": region, "dep": dep, "ep": ep,
             "dgamma": ep[:, 2] - ep[:, 0], "dev": ep.sum(axis=1),
-            "f_S": yield_f(S, c, phi), "f_sigma": yield_f(sn, c, phi),
+            "f_S": yield_f(principal(S), c, phi), "f_sigma": yield_f(principal(sn), c, phi),
             "return_diff": np.abs(R4 - S).max(axis=1) / scale,
             "angle_sigma": ang(h["stress"]), "angle_S": ang(S), "angle_dep": ang(dep)}
 
@@ -453,6 +446,15 @@ def error(result):
     return float(max(errors(result).values()))
 
 
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: every check within its own bound (``bounds``) and
+    error(result) < TOL."""
+    for k, (e, b) in bounds(result).items():
+        assert e < b, (k, e, b)
+    return within("mc_element", error(result), TOL)
+
+
 def bounds(result):
     """Named (relative error, its own bound) for the plateau checks, and
     (error, ROUND_TOL) for the round-off checks: dilatancy ratios, f(S), and
@@ -479,7 +481,3 @@ def bounds(result):
 #: Round-off checks (sums over a few thousand steps of exact per-step identities).
 ROUND_TOL = 1e-9
 TOL = 8 * Params().de
-
-
-def quick_params():
-    return replace(Params(), **QUICK)

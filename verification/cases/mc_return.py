@@ -77,6 +77,7 @@ import numpy as np
 
 from pympm._core import c_double_ptr, context, ffi, lib
 from pympm.plasticity import REGIONS, mohr_coulomb_return
+from verification.cases import within, yield_f
 
 MATERIALS = {
     # the seed's clay and sand (Section 3.2)
@@ -149,13 +150,6 @@ def constants(E, nu, c, phi, psi):
     m = (1 + sq) / (1 - sq)
     apex = sc / (k - 1) if phi > 0 else None
     return k, sc, m, apex, D
-
-
-def yield_f(s, phi, c):
-    """Seed Eq. 32 on ascending principal values s (..., 3)."""
-    sp = np.sin(np.radians(phi))
-    return 0.5 * (s[..., 2] - s[..., 0]) + 0.5 * (s[..., 0] + s[..., 2]) * sp \
-        - c * np.cos(np.radians(phi))
 
 
 def stress_scale(mat):
@@ -388,13 +382,13 @@ def region_counts(s):
 
 def violation(s):
     """(max f / (|sigma| + c) over all points, max |f| / (|sigma| + c) over plastic points)."""
-    viol = yield_f(s["lam"], s["mat"]["phi"], s["mat"]["c"]) / s["scale"]
+    viol = yield_f(s["lam"], s["mat"]["c"], s["mat"]["phi"]) / s["scale"]
     plastic = s["region"] > 0
     return float(viol.max()), float(np.abs(viol[plastic]).max(initial=0.0))
 
 
 def relative_f_trial(s):
-    return yield_f(s["lamB"], s["mat"]["phi"], s["mat"]["c"]) / s["scale"]
+    return yield_f(s["lamB"], s["mat"]["c"], s["mat"]["phi"]) / s["scale"]
 
 
 def classification(s):
@@ -622,9 +616,7 @@ def error(result):
 TOL = 1.0
 
 
-def quick_params():
-    return replace(Params(), **QUICK)
-
-
-def full_params():
-    return replace(Params(), **FULL)
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("mc_return", error(result), TOL)

@@ -50,6 +50,7 @@ import time
 import numpy as np
 
 import pympm
+from verification.cases import within
 
 EPS = np.finfo(float).eps
 
@@ -169,6 +170,12 @@ def error(result):
 TOL = 8 * Params().steps * EPS
 
 
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("rotation", error(result), TOL)
+
+
 def steps_per_revolution(params):
     """Driver steps for one revolution of the discrete update, 2 pi / atan(w dt)."""
     return 2 * math.pi / math.atan(params.omega * params.dt)
@@ -285,11 +292,3 @@ def run_disk(dp=None):
                r0=r0, final_stress=np.array(sim.stress), final_pos=np.array(sim.pos),
                centre_xy=(c, c))
     return out
-
-
-def quick_params():
-    return replace(Params(), **QUICK)
-
-
-def quick_disk_params():
-    return replace(DiskParams(), **DISK_QUICK)

@@ -82,6 +82,7 @@ import numpy as np
 
 import pympm
 from pympm.geometry import ParticleSet, polygon
+from verification.cases import within
 
 
 @dataclass
@@ -305,6 +306,12 @@ def error(result):
     if rs.failure or rf.failure:
         return float("inf")
     return max(rs.disp.max() / d_stable(p), d_fail(p) / rf.disp.max())
+
+
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("slope", error(result), TOL)
 
 
 def summary(r, p):

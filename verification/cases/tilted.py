@@ -67,7 +67,7 @@ import numpy as np
 import pympm
 from pympm.geometry import ParticleSet
 
-from . import incline, quick
+from . import incline, overrides, within
 
 G = incline.G
 
@@ -237,6 +237,12 @@ def error(r):
     return abs(r.s[-1] - r.s_exact[-1]) / r.s_exact[-1]
 
 
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("tilted", error(result), TOL)
+
+
 def signed_error(r):
     """(s - s_exact) / s_exact for a sliding block (negative: held back);
     the error() figure for a sticking one."""
@@ -252,7 +258,7 @@ def sweep(angles=ANGLES, **kw):
     """Signed error against the interface angle: list of (alpha, error,
     result).  The runs are independent and go to a pool of one process
     per core (each run is single-threaded and deterministic)."""
-    base = {**(QUICK if quick() else {}), **kw}
+    base = {**overrides(QUICK), **kw}
     jobs = [dict(base, alpha=a) for a in angles]
     with concurrent.futures.ProcessPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1),
                                                 mp_context=multiprocessing.get_context("spawn")) as ex:

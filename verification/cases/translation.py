@@ -38,8 +38,9 @@ import time
 import numpy as np
 
 import pympm
+from pympm.grid import INTERPS
+from verification.cases import within
 
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 SCHEMES = ("usf", "usl", "musl")
 EPS = np.finfo(float).eps
 
@@ -135,6 +136,12 @@ def error(result):
 TOL = 1e-12
 
 
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: error(result) < TOL."""
+    return within("translation", error(result), TOL)
+
+
 def roundoff_bound(params):
     """Worst-case linear accumulation N eps x_max / |v0 t| of the position error [-]."""
     p = params
@@ -150,8 +157,3 @@ def sweep_steps(params, steps_list, interp="mpm", scheme="usf"):
 def sweep_mass_tol(params, tols, interp="mpm", scheme="usl"):
     """Errors of USL against the light-node threshold mass_tol."""
     return [run_one(params, interp, scheme, mass_tol=t) for t in tols]
-
-
-def quick_params():
-    """Params with QUICK applied."""
-    return replace(Params(), **QUICK)

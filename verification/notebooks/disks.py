@@ -326,7 +326,7 @@ print(f"rigid-motion touch: {case.rigid_contact_time(base):.3f} s")
 grid_hs = (0.05,) if quick() else (0.05, 0.025, 0.0125)
 print(f"{'h':>7} {'interp':>7} {'loss':>8} {'momentum':>9} {'first corr. - t_c [s]':>22}")
 for h in grid_hs:
-    for interp in ("mpm", "ugimp", "gauss2"):
+    for interp in INTERP_KINDS:
         ss = summary_or_failure(f"{h:7.4f} {interp:>7}", replace(base, h=h, interp=interp))
         if ss:
             print(f"{h:7.4f} {interp:>7} {ss['energy_loss']:+8.4f} {ss['momentum']:9.1e} "

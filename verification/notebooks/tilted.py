@@ -75,7 +75,7 @@ for label, rows in by_scheme.items():
 # frictionless slide.
 
 # %%
-interps = ("ugimp",) if quick() else ("mpm", "ugimp", "gauss2")
+interps = ("ugimp",) if quick() else INTERP_KINDS
 table = {}
 MUS = (0.2,) if quick() else (0.0, 0.2, 0.6)
 for interp in interps:
