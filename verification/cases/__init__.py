@@ -14,7 +14,7 @@ form and its source; the notebook renders it (``describe``) instead of
 restating it.
 
 The helpers shared by the cases, their notebooks and the benchmarks live
-here: quick mode (``quick``, ``overrides``, ``params``), the criterion
+here: quick mode (``quick``, ``overrides``, ``notebook_params``), the criterion
 (``within``), the docstring as Markdown (``describe``), the fitted order
 (``fit_order``) and the Mohr-Coulomb yield function (``yield_f``).
 """
@@ -62,7 +62,7 @@ def overrides(quick_overrides):
     return dict(quick_overrides) if quick() else {}
 
 
-def params(default, quick_overrides, full=None):
+def notebook_params(default, quick_overrides, full=None):
     """The parameters a notebook runs: ``default`` (a ``Params`` instance)
     with ``quick_overrides`` applied in quick mode, else ``full`` (default:
     ``default`` unchanged)."""

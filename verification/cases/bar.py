@@ -13,7 +13,8 @@ x-sides are fixed (fixed-fixed) or fixed at x = 0 and free at x = L
 with omega = beta c, c = sqrt(E / rho), beta = n pi / L (fixed-fixed) or
 (2n - 1) pi / (2 L) (fixed-free); the total energy is rho A v0^2 L / 4
 (A = bar height, per unit thickness).  Tielen et al. (2017) section 4.1:
-L = 25, E = 100, rho = 1, v0 = 0.1.
+L = 25 m, E = 100 Pa, rho = 1 kg/m^3, v0 = 0.1 m/s, fixed-fixed, first mode
+(period T = 2 pi / omega = 5 s).
 
 Measured: the particle velocity error relative to the amplitude,
 e(t) = ||v_p - v(X_p, t)||_2 / ||v0 sin(beta X_p)||_2 (volume-weighted sums

@@ -13,7 +13,8 @@ strain energy.  Two configurations:
       u_y(Y) = -(rho g / M) (H Y - Y^2 / 2),  M = E (1 - nu) / ((1 + nu)(1 - 2 nu)).
 
   sigma_yy(Y) with Y the initial height is exact also at finite strain (the
-  weight above a material point per unit width); u_y is small-strain.
+  weight above a material point per unit width); u_y is small-strain (the
+  base strain is 1.5 % at the defaults).
 * ``"light"``: a free-standing column ``width`` cells wide (default 2.37 h)
   whose sides lie off the cell boundaries (left side at ``offset`` h, right
   side 0.001 h short of a node line, so the bulge (nu = 0.3) carries it

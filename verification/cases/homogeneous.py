@@ -2,12 +2,13 @@
 homogeneous deformation driven by a linear velocity field.
 
 (a) Uniform stress, f_int at interior nodes (REFERENCES.md Section 3, item 3).
-A block of particles, 2 per cell per direction in the undeformed lattice, is
-homogeneously stretched in x only: positions spaced ``stretch`` h / 2 in x
+A block of 20 x 10 particles (10 x 5 cells of the undeformed lattice, h =
+0.1 m), 2 per cell per direction in the undeformed lattice, is
+homogeneously stretched in x only (by 13 % by default): positions spaced ``stretch`` h / 2 in x
 and h / 2 in y, F = diag(stretch, 1), vol0 = (h/2)^2 and half0 = h/4 of the
 undeformed lattice (so uGIMP keeps l_p fixed, the "uGIMP, l_p fixed" column),
 and translated by an offset of k h / (n_offsets - 1), k = 0..n_offsets-1, in
-x.  It carries a uniform sigma_xx = sigma.  div sigma = 0, so the exact
+x (37 offsets by default).  It carries a uniform sigma_xx = sigma = 100 kPa.  div sigma = 0, so the exact
 internal force vanishes at every node whose support lies inside the body.
 ``Simulation.map`` gives f_int; we measure max |f_int| over interior nodes
 (nodes x_i with [x_i - 1.5 h, x_i + 1.5 h] inside the body in x and likewise
@@ -33,7 +34,10 @@ MORE than 2 points: its centre point, weight 8/18, behaves like MPM);
 uGIMP < MPM.
 
 (b) Homogeneous deformation, v = A (x - x_c) on all particles of a free
-block (USF, no body force), run for a few steps.  With particle velocities
+square block (40 x 40 cells, h = 0.05 m, 2 x 2 particles per cell,
+E = 1 MPa, nu = 0.3, zero initial stress; USF, no body force), run for 10
+steps of dt = 0.3 h / c_p; by default A = 0.0125 s^-1 x [[1, 0.4], [0.4,
+-0.5]] (stretch plus pure shear, symmetric).  With particle velocities
 constant (FLIP, zero nodal force in the interior) the motion is
 x = (I + A t) X and the explicit F update gives F = I + A t exactly.  The
 small-strain plane-strain closed form is

@@ -1,8 +1,11 @@
 """Rigid spin: objectivity of the stress update (seed Eq. 27 with the transpose).
 
 (a) Material-point driver (the test).  Particles carrying an initial stress
-sigma0 are driven by ``Simulation.drive`` with the rigid-spin velocity
-gradient L = [[0, -w], [w, 0]] for N steps of dt.  The update is the one of
+sigma0 = (sigma_xx, sigma_yy, sigma_zz, sigma_xy) = (1, -1/2, 1/5, 1/3) x
+100 kPa (and -sigma0, a rotated copy and a pure shear) are driven by
+``Simulation.drive`` (the constitutive update of a time step, seed
+Eqs. 20-27, without the grid) with the rigid-spin velocity gradient
+L = [[0, -w], [w, 0]], w = 2 pi rad/s, for N = 3000 steps of dt = 1 ms.  The update is the one of
 a time step (transfer.h ``mpm_constitutive``): the strain increment
 sym(dt L) is zero, so the elastic trial stress is sigma^k, and the
 push-forward sigma = dF S dF^T / dJ with the forward-Euler increment
@@ -33,9 +36,11 @@ TOL = 8 N eps at the default N = 3000 steps (3 revolutions), 5.3e-12.  The
 misprinted Eq. 27 without the transpose gives errors of order 1 within a
 fraction of a revolution.
 
-(b) Spinning disk (qualitative, notebook only): an elastic disk of radius R
-with the rigid-rotation velocity v = w x (x - c) and zero initial stress is
-run with full MPM for a fraction of a revolution.  Without an initial
+(b) Spinning disk (qualitative, notebook only): an elastic disk of radius
+R = 0.5 m (h = 0.05 m, 2 x 2 particles per cell, uGIMP, USF; E = 1 MPa,
+nu = 0.3, rho = 1000 kg/m^3) with the rigid-rotation velocity
+v = w e_z x (x - c), w = 2 rad/s, and zero initial stress is run with full
+MPM for a quarter revolution.  Without an initial
 centripetal stress the particles start on tangents; the disk stretches and a
 tensile (centrifugal) stress of order rho w^2 R^2 develops, oscillating about
 the static plane-strain rotating-disk solution

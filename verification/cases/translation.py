@@ -1,18 +1,27 @@
 """Rigid translation at constant velocity across cell boundaries.
 
-A free elastic block with zero stress and no body force moves diagonally at a
-uniform velocity v0 over several grid cells.  The exact solution is
-x_p(t) = x_p(0) + v0 t, v_p(t) = v0, sigma = 0 (REFERENCES.md Section 3,
-item 2; it tests the dimensionally correct form of seed Eq. 30: the
-particles move with the nodal velocity pi_i / m_i, not pi_i / m_p).
+A free elastic block with zero stress and no body force (5 x 4 cells, 2 x 2
+particles per cell, h = 0.1 m, E = 1 MPa) moves at a uniform velocity
+v0 = (1.3, 0.7) m/s for 500 steps of dt = 1 ms: 6.5 cells in x and 3.5 in
+y, so every particle crosses several cell boundaries in both directions.
+The exact solution is x_p(t) = x_p(0) + v0 t, v_p(t) = v0, sigma = 0
+(REFERENCES.md Section 3, item 2).  A uniform nodal velocity field is
+reproduced exactly by any partition of unity, so the only admissible error
+is round-off.  The case tests the dimensionally correct form of seed
+Eq. 30, x += dt sum_i (pi_i / m_i) N_ip: the particles move with the nodal
+velocity pi_i / m_i; the printed form x += dt / m_p sum_i pi_i N_ip moves
+each particle by its share of the nodal momentum over its own mass and
+fails at order 1.
 
 Every interpolation ("mpm", "ugimp", "gauss1".."gauss4") and every scheme
 ("usf", "usl", "musl") is run.  USL takes the velocity gradient from the
-updated nodal velocities (pi + dt f) / m_i; under MPM's cell crossing a node
-that a stencil barely touches has a tiny m_i, and the round-off in f / m_i
-there feeds back through the stress.  USL is run with the light-node
-threshold ``mass_tol_usl`` = 0.05 (the C test t2_transfer measured 0.01
-unstable); USF and MUSL use the default 1e-3.
+updated nodal velocities (pi + dt f) / m_i; under MPM's cell crossing a
+particle just past a cell boundary puts a tiny mass m_i on the nodes it has
+just reached, the round-off in f / m_i there enters the stress, the stress
+enters f, and the loop grows.  Nodes lighter than mass_tol x (mean particle
+mass) get no force: USL is run with the light-node threshold
+``mass_tol_usl`` = 0.05 (the C test t2_transfer measured 0.01 unstable);
+USF and MUSL use the default 1e-3.
 
 The error is the largest of three normalised quantities over all particles,
 interpolations and schemes:

@@ -1,31 +1,14 @@
 # %% [markdown]
 # # Axial vibration of an elastic bar
 #
-# **Problem** (REFERENCES §4a; Tielen et al. 2017 §4.1). A bar of length $L = 25$ m,
-# $E = 100$ Pa, $\rho = 1$ kg/m³, $\nu = 0$, fixed at $x = 0$ and $x = L$, starts from
-# zero stress with velocity $v_0 \sin(\beta x)$, $\beta = \pi / L$, $v_0 = 0.1$ m/s.
-# In plane strain the bar is one cell high between slip (roller) box sides, so the
-# motion is one-dimensional.
-#
-# **Closed form** (small strain), with $c = \sqrt{E/\rho}$, $\omega = \beta c$
-# (period $T = 2\pi/\omega = 5$ s):
-#
-# $$u = \frac{v_0}{\omega}\sin\beta X \sin\omega t,\qquad
-#   v = v_0 \sin\beta X \cos\omega t,\qquad
-#   E_\text{total} = \rho A v_0^2 L / 4 .$$
-#
-# **Measured.** The particle velocity error relative to the amplitude,
-# $e(t) = \lVert v_p - v(X_p, t)\rVert_2 / \lVert v_0 \sin\beta X_p\rVert_2$
-# (area-weighted over the particles, $X_p$ the initial position), RMS over 20 times in
-# one period; its convergence in $h$ (2 × 2 particles per cell, Courant number 0.2 on
-# the particle spacing: $c\,\Delta t = 0.2\,h/2$) for each interpolation, with the
-# order from a least-squares fit of $\log e$ against $\log h$; and the total-energy
-# drift over the period.
-#
-# Two amplitudes: Tielen's $v_0 = 0.1$ (strain amplitude $v_0/c = 10^{-2}$,
-# displacement amplitude $0.08$ m, i.e. $h/4$ at 78 cells: particles then cross
-# cell boundaries) and $v_0 = 10^{-3}$ (no particle or Gauss point crosses a cell
-# boundary up to 128 cells, and finite-strain effects are negligible).
+# Problem, closed form, error measure and time step, as the case module
+# `verification/cases/bar.py` states them.  The sweeps below add the
+# convergence in h for each interpolation (order from a least-squares fit of
+# log e against log h) at two amplitudes: Tielen's $v_0 = 0.1$ (strain
+# amplitude $v_0/c = 10^{-2}$, displacement amplitude $0.08$ m, i.e. $h/4$ at
+# 78 cells: particles then cross cell boundaries) and $v_0 = 10^{-3}$ (no
+# particle or Gauss point crosses a cell boundary up to 128 cells, and
+# finite-strain effects are negligible).
 
 # %%
 from dataclasses import replace
@@ -34,9 +17,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from verification.cases import bar as case
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 
-P = replace(case.Params(), **case.QUICK) if quick() else case.Params()
+describe(case)
+
+# %%
+P = notebook_params(case.Params(), case.QUICK)
 NXS = case.QUICK_NXS if quick() else case.NXS
 print(P)
 print("dt =", case.time_step(P), "s, period =", case.period(P), "s")
@@ -110,12 +96,10 @@ for sch in ("usf", "usl", "musl"):
         print(f"{sch:6s} {pic:5.2f}  {case.error(r):.3e}  {case.energy_drift(r):+.3e}")
 
 # %% [markdown]
-# ## The test's assertion (defaults: uGIMP, 64 cells, v0 = 0.1)
+# ## The test's criterion (defaults: uGIMP, 64 cells, v0 = 0.1)
 
 # %%
 res = case.run(case.Params())
-err, drift = case.error(res), case.energy_drift(res)
-print(f"error {err:.3e} (TOL {case.TOL:.1e}), energy drift per period {drift:+.2e} "
-      f"(ENERGY_TOL {case.ENERGY_TOL:.0e}), wall {res.wall:.2f} s")
-assert err < case.TOL
-assert abs(drift) < case.ENERGY_TOL
+print(f"error {case.error(res):.3e} (TOL {case.TOL:.1e}), energy drift per period "
+      f"{case.energy_drift(res):+.2e} (ENERGY_TOL {case.ENERGY_TOL:.0e}), wall {res.wall:.2f} s")
+case.check(res)

@@ -1,39 +1,12 @@
 # %% [markdown]
 # # Elastic column under self-weight
 #
-# **Problem** (REFERENCES §4b). A column of height $H = 10$ m ($E = 10$ MPa,
-# $\nu = 0.3$, $\rho = 2000$ kg/m³, $g = 9.81$ m/s²), top free, is loaded by gravity
-# applied at $t = 0$ and brought to rest with local (Cundall) damping 0.5
-# (`Simulation.settle`-style run, stopped when kinetic < $10^{-6}$ × strain energy).
-# Time step: Courant number 0.2 on the particle spacing, $c_p\,\Delta t = 0.2\,h/2$.
-#
-# **Confined column** (box sides and base slip, column fills the box in x): the
-# closed form is one-dimensional,
-#
-# $$\sigma_{yy} = -\rho g (H - Y),\quad \sigma_{xx} = \sigma_{zz} = K_0\sigma_{yy},\ 
-#   K_0 = \frac{\nu}{1-\nu},\quad
-#   u_y(H) = -\frac{\rho g H^2}{2M},\ M = \frac{E(1-\nu)}{(1+\nu)(1-2\nu)} .$$
-#
-# $\sigma_{yy}(Y)$ at the initial height $Y$ is exact at finite strain too; the
-# settlement is small-strain (base strain here 1.5 %).
-#
-# **Measured:** relative L2 error of $\sigma_{yy}$ over the particles (requirement
-# ≤ 2 % at the default 32 cells over the height), its convergence in $h$ with the
-# fitted order per interpolation, the $K_0$ check of $\sigma_{xx}$ and $\sigma_{zz}$,
-# and the top settlement.  Expected: the strain is constant in a cell, so the two
-# particle rows of a cell carry errors $\pm\rho g h/4$: relative L2 error
-# $\sqrt3\,h/(4H)$, first order (1.35 % at $H/h = 32$), as long as particles do not
-# cross cell boundaries.
-#
-# **Light nodes:** a free-standing column 2.37 h wide whose sides are not on cell
-# boundaries (left side at 4.629 h, right side 0.001 h short of a node line, so the
-# bulge carries it across), base fixed, sides free.  Closed form away from the base:
-# uniaxial plane strain, $\sigma_{yy} = -\rho g(H-Y)$, top settlement with
-# $M = E/(1-\nu^2)$.  Measured with the default `mass_tol = 1e-3` and with
-# `mass_tol = 0`: the largest particle speed during the run against
-# $v_\text{bound} = 2gH/c$ (the top speed of the undamped response to suddenly
-# applied gravity), whether it settles, and the $\sigma_{yy}$ error one width above
-# the base.
+# Problem, closed forms, error measures and expected accuracy, as the case
+# module `verification/cases/column.py` states them.  Below: the convergence
+# in h of the confined column per interpolation, a stiff column without cell
+# crossing, and the light-node column with the default `mass_tol = 1e-3` and
+# with `mass_tol = 0` (largest particle speed against $v_\text{bound} = 2gH/c$,
+# whether it settles, the $\sigma_{yy}$ error one width above the base).
 
 # %%
 from dataclasses import replace
@@ -42,9 +15,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from verification.cases import column as case
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 
-P = replace(case.Params(), **case.QUICK) if quick() else case.Params()
+describe(case)
+
+# %%
+P = notebook_params(case.Params(), case.QUICK)
 NYS = case.QUICK_NYS if quick() else case.NYS
 print(P)
 print("dt =", case.time_step(P), "s; predicted sigma_yy error sqrt(3) h / (4 H) =",
@@ -162,11 +138,10 @@ for row in rows:
 # base stiffens the column slightly, so the measured value is a little smaller.
 
 # %% [markdown]
-# ## The test's assertion (defaults: confined, uGIMP, 32 cells)
+# ## The test's criterion (defaults: confined, uGIMP, 32 cells)
 
 # %%
 res = case.run(case.Params())
-err = case.error(res)
-print(f"sigma_yy error {err:.4f} (TOL {case.TOL}), lateral {case.lateral_error(res)}, "
+print(f"sigma_yy error {case.error(res):.4f} (TOL {case.TOL}), lateral {case.lateral_error(res)}, "
       f"settlement {case.settlement(res)}, steps {res.steps}, wall {res.wall:.2f} s")
-assert res.settled and err < case.TOL
+case.check(res)

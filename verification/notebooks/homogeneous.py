@@ -13,27 +13,10 @@
 # %% [markdown]
 # # Verification 3: homogeneous states
 #
-# ## (a) Uniform stress: the grid-crossing internal-force error
-#
-# **Problem.** A body of 20 x 10 particles (10 x 5 cells of the undeformed
-# lattice, 2 x 2 particles per cell, h = 0.1 m) is homogeneously stretched by
-# 13 % **in x only**: particle spacing 1.13 h/2 in x and h/2 in y,
-# F = diag(1.13, 1), vol0 = (h/2)^2 and half0 = h/4 of the undeformed lattice
-# (uGIMP keeps l_p fixed).  It carries a uniform sigma_xx = sigma = 100 kPa
-# and is translated in x by 37 offsets k h/36.  `Simulation.map()` gives the
-# internal force f_int.
-#
-# **Exact solution.** div sigma = 0, so f_int = 0 at every interior node (here:
-# [x_i - 1.5 h, x_i + 1.5 h] and [y_j - 1.5 h, y_j + 1.5 h] inside the body).
-#
-# **Measured.** max |f_int| / (sigma h) over interior nodes and offsets.  y is
-# commensurate, so every interior row sees the 1D problem integrated over y
-# (sum_p N_j(y_p) h/2 = h): the number is the 1D |f_int| / sigma of the
-# REFERENCES.md Section 3 table (10 cells, 2 particles per cell, 37 offsets):
-# MPM 0.565, uGIMP 0.073, seed Gauss scheme with 1, 2, 4, 8 points 0.565,
-# 0.282, 0.197, 0.116; commensurate lattice 0 for all.  gaussN here has N
-# points per direction (N x N per particle).  An independent 1D numpy
-# calculation (`case.force_1d`) is shown alongside.
+# Both problems, (a) the internal force of a uniform stress on a stretched
+# lattice and (b) a homogeneous deformation by a linear velocity field, with
+# their exact solutions, checks and tolerances, as the case module
+# `verification/cases/homogeneous.py` states them.
 
 # %%
 # %matplotlib inline
@@ -42,11 +25,21 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 from verification.cases import homogeneous as case
 
+describe(case)
+
+# %% [markdown]
+# ## (a) Uniform stress: the grid-crossing internal-force error
+#
+# max |f_int| / (sigma h) over interior nodes and offsets per interpolation,
+# beside the independent 1D numpy calculation (`case.force_1d`) and the
+# REFERENCES.md table.
+
+# %%
 t_start = time.perf_counter()
-params = case.quick_params() if quick() else case.Params()
+params = notebook_params(case.Params(), case.QUICK)
 result = case.run(params)
 print(f"{params.n_offsets} offsets, {result.seconds:.2f} s")
 
@@ -84,10 +77,10 @@ ax.legend(fontsize=7)
 fig.tight_layout()
 
 # %% [markdown]
-# Three Gauss points per direction give a larger error than two: the middle
-# point carries weight 8/18 and sits at the particle centre, so part of the
-# quadrature behaves like MPM.  The fall "roughly like 1/n" of the table
-# holds for the counts it lists (1, 2, 4, 8), not monotonically in n.
+# Right: three Gauss points per direction give a larger error than two (the
+# middle point, weight 8/18, sits at the particle centre and behaves like
+# MPM); the fall "roughly like 1/n" of the table holds for the counts it
+# lists (1, 2, 4, 8), not monotonically in n.
 #
 # ### Error against the stretch
 
@@ -107,22 +100,10 @@ fig.tight_layout()
 # %% [markdown]
 # ## (b) Homogeneous deformation by a linear velocity field
 #
-# **Problem.** A free square block (40 x 40 cells, h = 0.05 m, 2 x 2 particles
-# per cell, E = 1 MPa, nu = 0.3) gets the velocity v = A (x - x_c),
-# A = 0.0125 s^-1 x [[1, 0.4], [0.4, -0.5]] (stretch plus pure shear,
-# symmetric), zero stress, no body force, USF, dt = 0.3 h / c_p, 10 steps.
-#
-# **Closed form.** Interior particles keep their velocity, x = (I + A t) X,
-# and the explicit F update gives F = I + A t exactly; small-strain plane
-# strain: eps = sym(A) t, sigma = lam tr(eps) I + 2 G eps,
-# sigma_zz = lam tr(eps).  The hypoelastic update with the push-forward of
-# Eq. 27 differs from it at first order in |eps| (relative error c |eps|,
-# c = O(1)); the same update run by `Simulation.drive` along the exact path
-# L_k = A (I + A t_k)^-1 shows c alone.  Tolerance: 1.0 |eps|.
-#
-# **Measured** on particles farther than c_p t + 8 h from every edge: the free
-# surface is unloaded, and its disturbance (with the explicit scheme's
-# precursor) moves in from the edges; the figure shows it.
+# The relative stress error of the interior particles against the
+# small-strain closed form, beside the material-point driver alone along the
+# exact path (`Simulation.drive`, the constant c of the first-order error);
+# the figure shows the free-surface disturbance the interior excludes.
 
 # %%
 print(f"{'interp':8s} {'|eps|':>9s} {'rel err':>9s} {'/|eps|':>7s} {'driver/|eps|':>12s} "
@@ -162,9 +143,9 @@ fig.tight_layout()
 print(f"notebook time {time.perf_counter() - t_start:.1f} s")
 
 # %% [markdown]
-# ## Result: all checks (value / tolerance)
+# ## Result: all checks (value / tolerance) and the test's criterion
 
 # %%
 for name, (v, tol) in case.checks(result).items():
     print(f"{name:22s} {v:10.3e}  tol {tol:9.3e}  ratio {v / tol:8.3e}")
-assert case.error(result) < case.TOL, case.error(result)
+case.check(result)

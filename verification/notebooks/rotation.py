@@ -13,34 +13,8 @@
 # %% [markdown]
 # # Verification 2: rigid spin and the objectivity of the stress update
 #
-# **Problem (a), the test.** Particles carrying an initial stress
-# sigma0 = (sigma_xx, sigma_yy, sigma_zz, sigma_xy) = (1, -1/2, 1/5, 1/3) x 100 kPa
-# (and -sigma0, a rotated copy and a pure shear) are driven by
-# `Simulation.drive` with the rigid-spin velocity gradient
-# L = [[0, -w], [w, 0]], w = 2 pi rad/s, dt = 1 ms, for 3000 steps.  `drive`
-# runs the constitutive update of a time step (seed Eqs. 20-27) without the
-# grid.
-#
-# **Exact solution of the update.** sym(L) = 0, so the elastic trial stress
-# is sigma^k, and with a = w dt the forward-Euler increment
-# dF = I + dt L = sqrt(1 + a^2) R(theta1), theta1 = atan(a), dJ = 1 + a^2, so
-# the push-forward of Eq. 27 *with the transpose*, dF S dF^T / dJ, is exactly
-# R(theta1) S R(theta1)^T.  After N steps
-#
-# sigma_inplane = R(N theta1) sigma0 R(N theta1)^T,  sigma_zz = sigma0_zz
-#
-# (sigma_zz is not pushed forward: dF has no out-of-plane part, REFERENCES.md
-# Section 0).  Trace, Frobenius norm and von Mises stress are preserved.
-#
-# **Measured.** The stress error against that rotation and the invariant
-# drifts (round-off), the drift of the stress magnitude per revolution, and
-# two properties of the paper's explicit updates: the phase lag against the
-# exact angle w t, N (a - atan a) ~ N a^3 / 3, and the growth of F:
-# F = dF^N = (1 + a^2)^(N/2) R(N theta1), so the stretch of F grows by
-# (1 + a^2)^(N/2) and det F by (1 + a^2)^N.
-#
-# **Tolerance.** About 6 rounded operations per component per step: at most
-# 8 eps per step, 8 N eps = 5.3e-12 after N = 3000 steps (linear worst case).
+# Problem, exact solution of the update, error measure and tolerance, as the
+# case module `verification/cases/rotation.py` states them.
 
 # %%
 # %matplotlib inline
@@ -49,11 +23,14 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 from verification.cases import rotation as case
 
+describe(case)
+
+# %%
 t_start = time.perf_counter()
-params = case.quick_params() if quick() else case.Params()
+params = notebook_params(case.Params(), case.QUICK)
 result = case.run(params)
 hist = case.errors_history(result)
 nrev = case.steps_per_revolution(params)
@@ -149,18 +126,11 @@ print(f"after {n_cmp} steps: no-transpose error {err_bad[-1]:.3f}, max {err_bad.
 # %% [markdown]
 # ## (b) Spinning elastic disk: full MPM, qualitative
 #
-# Disk of radius R = 0.5 m (h = 0.05 m, 2 x 2 particles per cell, uGIMP, USF),
-# E = 1 MPa, nu = 0.3, rho = 1000 kg/m^3, rigid-rotation velocity
-# v = w e_z x (x - c) with w = 2 rad/s and zero initial stress, for a quarter
-# revolution.  The particles start without the centripetal stress they need,
-# so the disk is loaded suddenly by its own inertia: a tensile centrifugal
-# stress of order rho w^2 R^2 (= 1 kPa) develops and oscillates about the
-# static plane-strain solution sigma_r(0) = sigma_theta(0) =
-# (3 - 2 nu) / (8 (1 - nu)) rho w^2 R^2 (up to about twice it for a sudden
-# load).  The check is that it stays bounded.
+# The disk of part (b) of the case: the centre stress against the static
+# solution over time, and the stress field at the end.
 
 # %%
-dparams = case.quick_disk_params() if quick() else case.DiskParams()
+dparams = notebook_params(case.DiskParams(), case.DISK_QUICK)
 disk = case.run_disk(dparams)
 rw2 = dparams.rho * dparams.omega ** 2 * dparams.radius ** 2
 print(f"{disk['n']} particles, dt = {disk['dt']:.3g} s, {disk['steps']} steps; "
@@ -194,7 +164,7 @@ fig.tight_layout()
 print(f"notebook time {time.perf_counter() - t_start:.1f} s")
 
 # %% [markdown]
-# ## Result
+# ## Result: the test's criterion
 
 # %%
-assert case.error(result) < case.TOL, case.error(result)
+case.check(result)

@@ -13,37 +13,9 @@
 # %% [markdown]
 # # Verification 1: rigid translation across cell boundaries
 #
-# **Problem.** A free, stress-free elastic block (5 x 4 cells, 2 x 2 particles
-# per cell, h = 0.1 m, E = 1 MPa) moves at a uniform velocity
-# v0 = (1.3, 0.7) m/s with no body force, for 500 steps of dt = 1 ms: 6.5 cells
-# in x and 3.5 cells in y, so every particle crosses several cell boundaries
-# in both directions.
-#
-# **Exact solution.** x_p(t) = x_p(0) + v0 t, v_p(t) = v0, sigma = 0 for every
-# interpolation and scheme (REFERENCES.md Section 3, item 2).  A uniform nodal
-# velocity field is reproduced exactly by any partition of unity, so the only
-# admissible error is round-off.  This checks the *dimensionally correct* form
-# of seed Eq. 30 (x += dt sum_i (pi_i / m_i) N_ip): the printed form
-# x += dt / m_p sum_i pi_i N_ip moves each particle by its share of the nodal
-# momentum divided by its own mass and fails this test at order 1.
-#
-# **Measured.** For mpm, ugimp, gauss1..gauss4 and the schemes usf, usl and
-# musl: max |x - x0 - v0 t| / |v0 t|, max |v - v0| / |v0| and
-# max |sigma| / (E |v0| dt / h) (stress in units of the stress of a one-step
-# strain increment of one cell); the error is the largest of the three.
-#
-# **Tolerance.** Each step rounds x_p (|x| up to L = 2 m) by at most eps |x|;
-# after N = 500 steps the worst-case linear accumulation is
-# N eps L / |v0 t| = 3e-13 of the displacement.  TOL = 1e-12.
-#
-# **USL and the light-node threshold.** USL computes the velocity gradient
-# from the updated nodal velocities (pi_i + dt f_i) / m_i.  With MPM's linear
-# hats a particle just past a cell boundary puts a tiny mass on the nodes it
-# has just reached; the round-off in f_i / m_i there enters the stress, the
-# stress enters f_i, and the loop grows.  Nodes lighter than
-# mass_tol x (mean particle mass) get no force; the default 1e-3 is not enough
-# for USL here, 0.05 is (the C test t2_transfer measured 0.01 unstable).  USL
-# is therefore run with mass_tol = 0.05; the last section shows the sweep.
+# Problem, exact solution, error measure and tolerance, as the case module
+# `verification/cases/translation.py` states them.  The last section shows
+# the sweep of USL's light-node threshold.
 
 # %%
 # %matplotlib inline
@@ -53,10 +25,13 @@ from dataclasses import replace
 import matplotlib.pyplot as plt
 import numpy as np
 
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 from verification.cases import translation as case
 
-params = case.quick_params() if quick() else case.Params()
+describe(case)
+
+# %%
+params = notebook_params(case.Params(), case.QUICK)
 t0 = time.perf_counter()
 result = case.run(params)
 print(f"{len(result.errors)} runs, {params.steps} steps each, {result.seconds:.2f} s")
@@ -130,7 +105,7 @@ fig.tight_layout()
 print(f"notebook time {time.perf_counter() - t0:.1f} s")
 
 # %% [markdown]
-# ## Result
+# ## Result: the test's criterion
 
 # %%
-assert case.error(result) < case.TOL, case.error(result)
+case.check(result)
