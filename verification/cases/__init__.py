@@ -87,17 +87,16 @@ def within(name, err, tol):
 def describe(case):
     """The case's module docstring as Markdown, for its notebook.
 
-    The summary line becomes a bold lead; ````code```` becomes `` `code` ``;
-    indented blocks (formulas) stay code blocks.  Returns an
-    ``IPython.display.Markdown`` object (the notebook shows it as the cell's
-    output).
+    The summary (the first paragraph) becomes a bold lead; ````code````
+    becomes `` `code` ``; indented blocks (formulas) stay code blocks.
+    Returns an ``IPython.display.Markdown`` object (the notebook shows it as
+    the cell's output).
     """
     from IPython.display import Markdown
 
-    text = (case.__doc__ or "").strip("\n")
-    head, _, body = text.partition("\n")
-    body = re.sub(r"``([^`]+)``", r"`\1`", body)
-    return Markdown(f"**{head.strip()}**\n{body}")
+    text = re.sub(r"``([^`]+)``", r"`\1`", (case.__doc__ or "").strip("\n"))
+    head, _, body = text.partition("\n\n")
+    return Markdown(f"**{' '.join(head.split())}**\n\n{body}")
 
 
 # ------------------------------------------------------------------ numerics

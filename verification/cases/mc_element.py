@@ -11,6 +11,12 @@ elastic trial S^B = sigma^k + C : sym(dt L) with de_zz = 0, the closed-form
 return S = R(S^B), push-forward sigma^{k+1} = dF S dF^T / dJ in the plane
 (sigma_zz is not pushed forward).  Positions do not move.
 
+Materials (``MATERIALS``; E = 20 MPa, nu = 0.40, seed Section 3.2): the
+seed's sand (c = 0, phi = 35 deg, psi = 5 deg) and clay (c = 100 kPa,
+phi = 1 deg, psi = 0), an associated set (c = 20 kPa, phi = psi = 30 deg)
+and Tresca (c = 100 kPa, phi = psi = 0).  Start sigma = -p0 I, p0 =
+100 kPa; strain increment |dt L| = de = 1e-5 per step.
+
 (1) Biaxial compression, constant confinement.  From sigma = -p0 I the axial
 rate L22 = -de/dt < 0 is prescribed and L11 is found every step (secant on
 L11, the particle's F, stress and state restored between trials) such that

@@ -1,21 +1,40 @@
 """Mohr-Coulomb stress return at a single stress point:
 ``pympm.mohr_coulomb_return`` (csrc/mohr_coulomb.c) on random trial stresses.
 
-The C routine is the closed-form return of Clausen, Damkilde & Andersen
-(2006, 2007) in principal stress space.  It is checked here against an
-independent, slow reference: the generic multi-surface return that tries
-every combination of active planes among the six Mohr-Coulomb planes in
-principal space and keeps the solution that satisfies the Kuhn-Tucker
-conditions (active f = 0, inactive f <= 0, multipliers >= 0), with the apex
-as the point where all six planes meet and the corrector lies in the cone
-of their D dg/dsigma.  Nothing of the C formulas (boundary planes, line
-parameters, apex test) is reused.
+The C routine, the return of the ``MohrCoulomb`` material in every time
+step, is the closed-form return of Clausen, Damkilde & Andersen (2006,
+2007) in principal stress space: the trial stress is decomposed into
+principal values and directions, the region is chosen by the boundary
+planes, the principal values are returned to the yield plane, to one of the
+two edge lines or to the apex in closed form, and the stress is rotated back
+with the eigenvectors of the trial.  It is checked here against an
+independent, slow reference (``reference_principal``): the generic
+multi-surface return over the six Mohr-Coulomb planes k s_i - s_j - sigma_c
+= 0 (i != j) in principal space, which tries every set of one or two active
+planes, solves the linear system for the plastic multipliers and keeps the
+first solution that satisfies the Kuhn-Tucker conditions (active f = 0,
+every f <= 0, multipliers >= 0); a trial whose offset from the apex lies in
+the cone of D dg/dsigma over the six planes returns to the apex.  Nothing of
+the C formulas (boundary planes, line parameters, apex test) is reused.
+The reference accepts a candidate when every f <= 1e-11 (|sigma| + c) and
+every multiplier >= -1e-11 (|sigma| + c) (relative tolerances only: for
+c = 0 the surface is a cone and trials next to its apex can be arbitrarily
+small); next to the clay's apex (phi = 1 deg) this admits a line return up
+to ~1e-10 (|sigma| + c) beyond the apex, where the C routine returns the
+apex itself: the largest disagreement of the two.
 
-Convention: tension positive, principal stresses ascending s1 <= s2 <= s3
-(seed Eq. 32), k = (1 + sin phi)/(1 - sin phi), sigma_c = 2 c cos phi /
-(1 - sin phi), m = (1 + sin psi)/(1 - sin psi).  Region codes follow
-``pympm.plasticity.REGIONS``: 0 elastic, 1 plane, 2 compression line
-(s2 = s3), 3 extension line (s1 = s2), 4 apex.
+Convention: tension positive, principal stresses ascending s1 <= s2 <= s3,
+k = (1 + sin phi)/(1 - sin phi), sigma_c = 2 c cos phi / (1 - sin phi),
+m = (1 + sin psi)/(1 - sin psi); the yield plane is k s3 - s1 - sigma_c = 0
+(seed Eq. 32, ``yield_f``) and the plastic potential's gradient on it is
+b = (-1, 0, m) (Eq. 34).  Region codes follow ``pympm.plasticity.REGIONS``:
+0 elastic, 1 plane, 2 compression line (s2 = s3), 3 extension line
+(s1 = s2), 4 apex (s = c cot phi in all three).
+
+Material sets (``MATERIALS``): the seed's clay (c = 100 kPa, phi = 1 deg,
+psi = 0) and sand (c = 0, phi = 35 deg, psi = 5 deg), both with E = 20 MPa,
+nu = 0.4; an associated set (c = 10 kPa, phi = psi = 30 deg, nu = 0.3); and
+phi = psi = 0 (Tresca, c = 50 kPa).
 
 Trials (``trials``), per material set, ten families (shares of n):
 general symmetric tensors about a compressive mean and about the apex
@@ -57,13 +76,27 @@ error < TOL = 1 means that every requirement holds:
   of the trials off the surface family (on it the labels are not unique:
   ``reference_agreement``);
   trials without a Kuhn-Tucker solution exist only for psi = 0, phi > 0
-  (beyond the apex; both put them on the apex by convention);
+  (a mean stress beyond the apex, where every D b is deviatoric; both the
+  reference and the C routine put them on the apex, the usual convention);
 * labels: compression-line points have s2 = s3, extension-line points
   s1 = s2, apex points three equal values, to 1e-10 (|sigma| + c);
 * rotation invariance: R(Q S Q^T) = Q R(S) Q^T on n_rot random rotations
   to 1e-9 (|sigma| + c);
 * coverage: every region (apex only for phi > 0) gets > 100 points
   (min_hits); none reaches the apex for phi = 0.
+
+Two remarks on the measures.  On the surface family the region labels are
+not unique: a trial within round-off of a region boundary is rightly
+labelled either way, and on an exact tie (s2 = s3, say) the reference
+reaches the same stress through the tied plane k s2 - s1 = sigma_c, which
+has no region name; there the returned stresses are compared and the labels
+only reported.  And the floor 1e-6 (|sigma| + c) in the direction measure
+matters for trials exactly on the surface, whose correction is of round-off
+size and has no direction: direction errors of order 1e-9 come from such
+points (a round-off of ~2e-15 (|sigma| + c) over the floor).
+
+Each requirement is also a pytest assertion in tests/test_mohr_coulomb.py
+at 10^5 trials per set.
 
 Also measured: the time of ``pympm.mohr_coulomb_return`` per point (best of
 ``repeats``; the wrapper's input checks included, and of the bare C routine

@@ -13,54 +13,11 @@
 # %% [markdown]
 # # Verification: Mohr–Coulomb element tests in plane strain
 #
-# One material point of `pympm.MohrCoulomb` (E = 20 MPa, ν = 0.40, seed Section 3.2),
-# driven by `Simulation.drive`: the C update of a time step, i.e. dF = I + Δt L,
-# the elastic trial with Δε_zz = 0, the closed-form return (Clausen et al.), and
-# the push-forward σ = ΔF S ΔFᵀ/ΔJ in the plane, with σ_zz not pushed forward.
-# Tension is positive and s1 ≤ s2 ≤ s3; k = (1+sin φ)/(1−sin φ),
-# σc = 2c cos φ/(1−sin φ), m = (1+sin ψ)/(1−sin ψ); yield k s3 − s1 − σc = 0
-# (REFERENCES.md Section 5).
-#
-# Materials: the seed's **sand** (c = 0, φ = 35°, ψ = 5°), the seed's **clay**
-# (c = 100 kPa, φ = 1°, ψ = 0), an **associated** set (c = 20 kPa, φ = ψ = 30°) and
-# **Tresca** (c = 100 kPa, φ = ψ = 0).  Start σ = −p0 I, p0 = 100 kPa; strain
-# increment |Δt L| = 1e-5 per step.
-#
-# **1. Biaxial compression at constant confinement.**  L22 < 0 prescribed; L11
-# found every step by a secant iteration (F, stress and state restored between
-# trials) so that σ_xx = −p0 after the step.  Elastically dσ_xx = 0 and
-# dσ_zz = ν dσ_yy, so σ_yy ≤ σ_zz ≤ σ_xx: **σ_zz is the intermediate principal
-# stress**, s1 = σ_yy, s3 = −p0, and the return lands on the yield plane.  The
-# plane's plastic strain b = (−1, 0, m) has no zz part, so σ_zz stays
-# intermediate.  Closed form:
-#
-# $$ s_1 = \sigma_{yy} = -(k\,p_0 + \sigma_c). $$
-#
-# Dilatancy: from g = ½(s3 − s1) + ½(s3 + s1) sin ψ, dε1ᵖ = −Δλ(1 − sin ψ)/2,
-# dε2ᵖ = 0, dε3ᵖ = Δλ(1 + sin ψ)/2.  With γᵖ = ε3ᵖ − ε1ᵖ ≥ 0 (most tensile
-# minus most compressive principal plastic strain) and εvᵖ = tr εᵖ (dilation
-# positive):
-#
-# $$ d\varepsilon_v^p / d\gamma^p = \sin\psi \quad\text{exactly per increment.} $$
-#
-# Measured from *total minus elastic strain*: each step's returned stress is
-# recovered exactly, S = ΔF⁻¹ σ ΔF⁻ᵀ ΔJ, and Δεᵖ = sym(Δt L) − C⁻¹(S − σᵏ).
-# On the plateau the stress is stationary, so also L11/L22 → −m (up to O(|σ|/E)).
-#
-# **2. Simple shear** L = [[0, γ̇], [0, 0]].  σ_zz = −p0 is intermediate; for
-# ψ = 0 the flow is isochoric and in-plane, so τ = (s3 − s1)/2 plateaus at
-#
-# $$ \tau = c\cos\varphi - s_m \sin\varphi, \qquad s_m = (s_1 + s_3)/2 \text{ measured}, $$
-#
-# exactly c for Tresca.  For the dilatant sand there is no plateau (constant
-# volume: plastic dilation is balanced by elastic compression, the pressure
-# grows); checked: f(S) = 0, coaxiality of Δεᵖ with S, and the axis rotation.
-#
-# **Tolerance.**  The return is exact, so the only departure from the closed
-# forms is the push-forward of the last increment: for the biaxial plateau
-# (1 − r)(2kp0 + σc)/(kp0 + σc) < 2 Δt|L22 − L11| (r = ΔF22/ΔF11), for shear
-# a(1 + |S_yy|/τ).  TOL = 8 de covers the worst (associated, |L11/L22| ≈ m = 3);
-# each check is also held to its own bound, and the round-off checks to 1e-9.
+# One material point of `pympm.MohrCoulomb` driven by `Simulation.drive`:
+# the driver, the materials, the closed forms of (1) biaxial compression at
+# constant confinement and (2) simple shear, the error measure and its
+# tolerance, as the case module `verification/cases/mc_element.py` states
+# them.
 
 # %%
 # %matplotlib inline
@@ -71,11 +28,14 @@ from dataclasses import replace
 import matplotlib.pyplot as plt
 import numpy as np
 
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 from verification.cases import mc_element as case
 
+describe(case)
+
+# %%
 t_start = time.perf_counter()
-params = case.quick_params() if quick() else case.Params()
+params = notebook_params(case.Params(), case.QUICK)
 result = case.run(params)
 B = {n: case.biaxial_summary(h, params) for n, h in result.biaxial.items()}
 Sh = {n: case.shear_summary(h, params) for n, h in result.shear.items()}
@@ -340,9 +300,7 @@ assert s["s1_relerr"] < s["pushforward_bound"]
 print(f"notebook time {time.perf_counter() - t_start:.1f} s")
 
 # %% [markdown]
-# ## Result
+# ## Result: the test's criterion (every check within its bound, error < TOL)
 
 # %%
-for k, (e, b) in case.bounds(result).items():
-    assert e < b, (k, e, b)
-assert case.error(result) < case.TOL, case.error(result)
+case.check(result)

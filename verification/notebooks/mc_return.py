@@ -13,97 +13,31 @@
 # %% [markdown]
 # # Verification: the Mohr–Coulomb return at a stress point
 #
-# `pympm.mohr_coulomb_return(stress, E, nu, c, phi, psi)` calls the C routine
-# `mpm_mc_return` (csrc/mohr_coulomb.c), the return used by the `MohrCoulomb`
-# material in every time step.  It implements the closed-form return of
-# Clausen, Damkilde & Andersen (2006, 2007) in principal stress space: the
-# trial stress is decomposed into principal values and directions, the region
-# is chosen by the boundary planes, the principal values are returned to the
-# yield plane, to one of the two edge lines or to the apex in closed form, and
-# the stress is rotated back with the eigenvectors of the trial.  Tension is
-# positive and s1 ≤ s2 ≤ s3; with k = (1+sin φ)/(1−sin φ),
-# σc = 2c cos φ/(1−sin φ) and m = (1+sin ψ)/(1−sin ψ) the yield plane is
-# k s3 − s1 − σc = 0 (seed Eq. 32) and the plastic potential's gradient on it
-# is b = (−1, 0, m) (Eq. 34).  Regions: elastic, plane, compression line
-# (s2 = s3), extension line (s1 = s2), apex (s = c cot φ in all three).
-#
-# **Reference.**  An independent, slow return written in
-# `verification/cases/mc_return.py`: the generic multi-surface return over the
-# six Mohr–Coulomb planes k s_i − s_j − σc = 0 (i ≠ j) in principal space.  It
-# tries every set of one or two active planes, solves the linear system for
-# the plastic multipliers, and keeps the first solution that satisfies the
-# Kuhn–Tucker conditions (active f = 0, every f ≤ 0, multipliers ≥ 0); a trial
-# whose offset from the apex lies in the cone of D b over the six planes
-# returns to the apex.  It does not use the C routine's boundary planes, line
-# parameters or apex test.  With ψ = 0 and φ > 0 a trial whose mean stress
-# lies beyond the apex has no Kuhn–Tucker solution (every D b is deviatoric);
-# both the reference and the C routine put it on the apex, the usual convention.
-# The reference accepts a candidate when every f ≤ 1e-11 (|σ| + c) and every
-# multiplier ≥ −1e-11 (|σ| + c) (relative tolerances only: for c = 0 the
-# surface is a cone and trials next to its apex can be arbitrarily small);
-# next to the clay's apex (φ = 1°) this admits a line return up to ~1e-10
-# (|σ| + c) beyond the apex, where the C routine returns the apex itself —
-# the largest disagreement below.
-#
-# **Material sets.**  The seed's clay (c = 100 kPa, φ = 1°, ψ = 0) and sand
-# (c = 0, φ = 35°, ψ = 5°), both with E = 20 MPa, ν = 0.4; an associated set
-# (c = 10 kPa, φ = ψ = 30°, ν = 0.3); and φ = ψ = 0 (Tresca, c = 50 kPa).
-#
-# **Trials.**  Ten families: general symmetric tensors about a compressive
-# mean and about the apex; plane-strain tensors (xz = yz = 0, which take the C
-# routine's closed-form 2×2 path); two equal or nearly equal principal values,
-# s2 = s3 − ε and s1 = s2 − ε (ε = 0 for half of them, otherwise
-# 10^U(−12, −3) times the stress scale S), under general and under in-plane
-# rotations; states close to the hydrostatic axis; exactly hydrostatic states
-# (three equal principal values) about the apex; and trials on the yield
-# surface — on the plane, on either edge line, at the apex — a quarter of them
-# exactly there (up to the rounding of the rotation), the others moved by
-# 10^U(−14, −4) S in a random direction, so that they sit just inside or just
-# outside the plane, the edge lines and the apex.  S = σc, or 100 kPa for the
-# sand (c = 0).
-#
-# **Requirements** (each is also a pytest assertion in tests/test_mohr_coulomb.py
-# at 10⁵ trials per set), with |σ| the Frobenius norm of the trial:
-#
-# | measure | requirement |
-# |---|---|
-# | yield violation f(σ)/(\|σ\| + c), all points; \|f\| for the plastic ones | ≤ 1e-10 |
-# | corrector direction: σ_trial − σ ∥ D b (plane), in span{D b, D b′} (lines), relative to \|σ_trial − σ\| + 1e-6 (\|σ\| + c); apex stress | ≤ 1e-8 |
-# | elastic trials returned bit for bit | all |
-# | elastic/plastic classification: f(trial)/(\|σ\| + c) ≤ 1e-12 if elastic, ≥ −1e-12 if plastic | all |
-# | principal values and tensors against the reference, relative to \|σ\| + c | ≤ 1e-8 |
-# | equal region labels with the reference, off the surface family | ≥ 99.9 % |
-# | equal principal values on the lines and at the apex | ≤ 1e-10 |
-# | rotation invariance R(QSQᵀ) = Q R(S) Qᵀ | ≤ 1e-9 |
-#
-# `error(result)` is the largest measured/required ratio over all of these and
-# all sets; it must be below 1.
-#
-# Two remarks on the measures.  On the surface family the region labels are
-# not unique: a trial within round-off of a region boundary is rightly
-# labelled either way, and on an exact tie (s2 = s3, say) the reference
-# reaches the same stress through the tied plane k s2 − s1 = σc, which has no
-# region name; there the returned stresses are compared and the labels only
-# reported.  And the floor 1e-6 (|σ| + c) in the direction measure matters for
-# trials exactly on the surface, whose correction is of round-off size and has
-# no direction: the direction errors of order 1e-9 in the table come from
-# such points (a round-off of ~2e-15 (|σ| + c) over the floor); over the
-# corrections larger than 1e-3 (|σ| + c) the plain sines are printed as well.
+# The C routine, the independent reference, the material sets, the trial
+# families and the requirements (with |σ| the Frobenius norm of the trial),
+# as the case module `verification/cases/mc_return.py` states them.  The
+# tables below give every measure against its requirement; over the
+# corrections larger than 1e-3 (|σ| + c) the plain sines of the corrector
+# direction are printed as well.
 
 # %%
 # %matplotlib inline
 import math
 import time
+from dataclasses import replace
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 from pympm.plasticity import REGIONS
 from verification.cases import mc_return as case
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 
+describe(case)
+
+# %%
 t_start = time.perf_counter()
-params = case.quick_params() if quick() else case.full_params()
+params = notebook_params(case.Params(), case.QUICK, full=replace(case.Params(), **case.FULL))
 result = case.run(params)
 M = {n: case.measures(s, params) for n, s in result.sets.items()}
 print(f"{params.n} trials per set, {len(result.sets)} sets, {result.seconds:.1f} s")
@@ -194,8 +128,7 @@ errs = case.errors(result)
 for k, v in sorted(errs.items(), key=lambda kv: -kv[1])[:10]:
     print(f"  {k:36s} {v:9.2e}")
 err = case.error(result)
-print(f"\nerror = {err:.3e} (TOL = {case.TOL:g})")
-assert err < case.TOL
+print(f"\nerror = {err:.3e} (TOL = {case.TOL:g}); the last cell asserts it")
 
 # %% [markdown]
 # ## π-plane and meridian plane
@@ -378,3 +311,9 @@ for label, change in (("none", {}),
           ", ".join(f"{k} {v:.1e}" for k, v in worst) + ")")
 
 print(f"\nnotebook: {time.perf_counter() - t_start:.1f} s")
+
+# %% [markdown]
+# ## Result: the test's criterion
+
+# %%
+case.check(result)
