@@ -9,7 +9,8 @@ c = 100 kPa with phi = 1 deg).  The limit pressure is (Prandtl 1920)
     q_u = (2 + pi) c = 5.142 c,
 
 for smooth and rough footings alike.  Half model by symmetry: the soil
-occupies [0, W] x [0, D] with W = ``width`` (B/2), D = ``depth`` (B/2);
+occupies [0, W] x [0, D] with W = ``width`` x B/2 and D = ``depth`` x B/2
+(defaults 5 and 4);
 slip (roller) boundary at x = 0 (the symmetry line) and at x = W, fixed
 base, free surface.  The footing is a velocity region on the node row
 nearest to the footing base y = D - v0 t, moved down with it every ``every``
@@ -40,8 +41,9 @@ reaction small; the kinetic energy is reported against the plastic work
 (external work minus stored elastic energy minus kinetic energy).
 
 Measured: q / c against settlement / B; the limit load is the mean q over
-the last ``plateau`` fraction of the settlement (by then the curve is
-flat); ``error`` is its relative deviation from (2 + pi) c.
+the last ``plateau`` fraction of the settlement (default 20 %: 0.08-0.1 B;
+by then the curve is flat); ``error`` is its relative deviation from
+(2 + pi) c.
 
 Measured (uGIMP, USF, 2 x 2 particles per cell), q_u / c against 5.142:
 edge_node=False: n = 4: 5.72 (+11.3 %), n = 8: 5.62 (+9.3 %, the default,

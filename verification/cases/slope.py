@@ -10,7 +10,8 @@ Geometry (plane strain, x to the right, y up): a base layer of thickness
 0 <= x <= ``crest``, slope face from (crest, base + H) to
 (crest + H cot beta, base), toe plateau of length ``runout`` to the right
 side.  The sides are slip (rollers), ``crest`` and ``runout`` away from
-the slope.
+the slope.  Defaults: H = 5 m, base 2 m, crest 8 m, runout 14 m, beta 30
+deg (stable) and 45 deg (failing).
 
 Closed form (infinite slope, limit equilibrium): for a cohesionless soil
 the factor of safety of a slip plane parallel to the surface is
@@ -25,13 +26,14 @@ A failed slope comes to rest near the angle of repose, beta_final ~ phi
 Procedure:
 1. Initial stress.  Gravity is switched on at once on an *elastic* body
    of the same E, nu (``pympm.Elastic``) and settled with local damping
-   (``Simulation.settle``, kinetic < ``settle_tol`` x strain energy).
+   (``Simulation.settle``, damping ``settle_damping`` = 0.5, kinetic <
+   ``settle_tol`` x strain energy).
    Switched on at once on the sand, the dynamic overshoot of the gravity
    wave would itself make a frictional slope fail.
 2. Sand.  A new Scene takes the settled positions and stresses
    (``stress=``) with the Mohr-Coulomb sand and runs for ``T`` seconds
-   with ``damping`` (default 0: undamped) and a small PIC fraction
-   ``pic``.  Where the elastic stress violates the yield condition (near
+   (default 15 s) with ``damping`` (default 0: undamped) and a small PIC
+   fraction ``pic`` (default 0.001; see PIC below).  Where the elastic stress violates the yield condition (near
    the face, most of it for beta > phi) the first return maps it back and
    the unbalanced force drives the motion.
 

@@ -1,36 +1,12 @@
 # %% [markdown]
 # # Undrained strip footing against Prandtl
 #
-# **Problem** (REFERENCES §7). A rigid, rough strip footing of width $B$ is pushed at
-# constant velocity into a weightless ($g = 0$) layer of undrained clay, modelled as
-# Mohr–Coulomb with $\varphi = 0$, $\psi = 0$ (Tresca), $c = 10$ kPa, $E = 400\,c$,
-# $\nu = 0.45$.  (The clean Prandtl case $\varphi = 0$, not the paper's
-# $c = 100$ kPa with $\varphi = 1°$.)  Exact limit pressure (Prandtl 1920), for smooth
-# and rough footings:
-#
-# $$ q_u = (2 + \pi)\,c = 5.142\,c . $$
-#
-# **Model.** Half model by symmetry: soil $[0, 5\,B/2] \times [0, 4\,B/2]$, slip
-# boundary at $x = 0$ (symmetry) and at the far side, fixed base, free surface.  The
-# footing is a velocity region (`Simulation.add_velocity_region`) on the node row
-# nearest to the footing base, moved down with it every 10 steps
-# (`move_velocity_region`): $v_y = -v_0$, $v_x = 0$ (rough).  Load
-# $q = -R_y/(B/2)$ from the region's reaction.  $v_0 = 10^{-3} c_s$ (shear wave speed);
-# local damping 0.05 and PIC fraction 0.01 keep the reaction's dynamic oscillation
-# small; the kinetic energy is compared with the plastic work.  $\nu = 0.45$ rather
-# than 0.49: the collapse load of a perfectly plastic solid does not depend on the
-# elastic constants and the plastic flow ($\psi = 0$) is isochoric anyway, while
-# near-incompressible elasticity locks with linear / uGIMP shape functions (see the
-# $\nu$ table below) and doubles the step count.
-#
-# **Footing edge.** On a grid the footing width is only known to $\pm h/2$: with the
-# node at $x = B/2$ prescribed, the loaded width is effectively $B/2 + h/2$ (the
-# tributary half cell beyond the edge); with the last prescribed node at $B/2 - h$ it
-# is $B/2 - h/2$.  The case uses the second convention (`edge_node=False`); the
-# refinement table shows both, which bracket the exact value and converge to it.
-#
-# **Measured:** $q/c$ against settlement$/B$; the limit load is the mean $q$ over the
-# last 20 % of the settlement (0.08–0.1 $B$); its relative error against $2 + \pi$.
+# Problem, the model (half model, the footing as a moving velocity region,
+# the two conventions for the footing edge), the choice of ν, the loading
+# and the measured limit load, as the case module
+# `verification/cases/footing.py` states them.  Below: the load–settlement
+# curves and the refinement table for both edge conventions (they bracket
+# the exact value and converge to it), and the locking at higher ν.
 
 # %%
 from dataclasses import replace
@@ -39,9 +15,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from verification.cases import footing as case
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 
-P = replace(case.Params(), **case.QUICK)
+describe(case)
+
+# %%
+P = notebook_params(case.Params(), case.QUICK)
 NS = case.QUICK_NS if quick() else case.NS
 print(P)
 print("dt =", case.time_step(P), "s, v0 =", case.velocity(P), "m/s, steps =", case.n_steps(P))
@@ -84,11 +63,10 @@ for nu in ((0.45, 0.49) if quick() else (0.3, 0.45, 0.49)):
           f"steps {r.steps}, wall {r.wall:.1f} s")
 
 # %% [markdown]
-# ## The test's assertion (defaults)
+# ## The test's criterion (defaults)
 
 # %%
 res = case.run(case.Params())
-err = case.error(res)
-print(f"q_u / c = {case.limit_load(res):.3f} vs {case.NQ:.3f}: error {err:.4f} (TOL {case.TOL}); "
-      f"KE / plastic work {case.kinetic_ratio(res):.2e}; wall {res.wall:.1f} s")
-assert err < case.TOL
+print(f"q_u / c = {case.limit_load(res):.3f} vs {case.NQ:.3f}: error {case.error(res):.4f} "
+      f"(TOL {case.TOL}); KE / plastic work {case.kinetic_ratio(res):.2e}; wall {res.wall:.1f} s")
+case.check(res)

@@ -1,37 +1,10 @@
 # %% [markdown]
 # # Drained sand slope: stable below φ, fails above
 #
-# **Problem.** A plane-strain slope of the paper's sand (seed §3.2: $E = 20$ MPa,
-# $\nu = 0.40$, $\rho = 1900$ kg/m³, $c = 0$, $\varphi = 35°$, $\psi = 5°$,
-# non-associated Mohr-Coulomb) of height $H = 5$ m and angle $\beta$ stands on a
-# 2 m base layer with a fixed base; the sides (8 m behind the crest and 14 m
-# beyond the toe) are rollers.
-#
-# **Theory** (infinite slope, limit equilibrium, $c = 0$): on any plane parallel to
-# the surface the factor of safety is
-#
-# $$FS = \frac{\tan\varphi}{\tan\beta},$$
-#
-# independent of depth, so the slope stands for $\beta < \varphi$ and fails for
-# $\beta > \varphi$.  A failed cohesionless slope comes to rest near the angle of
-# repose $\approx\varphi$ (somewhat below with $\psi < \varphi$ and with the
-# dynamic overshoot of the slide).
-#
-# **Procedure.** The initial stress is established elastically: gravity on an
-# elastic body of the same $E,\nu$, settled with local damping 0.5 (switched on at
-# once on the sand, the gravity wave's overshoot would itself fail a frictional
-# slope).  A new scene then takes the settled positions and stresses with the sand
-# and runs 15 s, undamped, with a PIC fraction of 0.001 (see the case module).
-#
-# **Measured:** each particle's displacement from its settled position at the end
-# (maximum and 99th percentile), the accumulated equivalent plastic strain
-# (state 0), the ground surface before/after, the final slope angle (line fit
-# between 20 % and 80 % of the slope height) and the kinetic energy history;
-# then a sweep of $\beta$.  The test's criterion:
-# $\max(d_\text{stable}/D_\text{stable},\ D_\text{fail}/d_\text{fail}) < 1$ with
-# $D_\text{fail} = \tfrac H2(\cot\varphi - \cot\beta_\text{fail}) = 1.07$ m (the
-# crest-edge shift of a face turned about mid-height from 45° to φ) and
-# $D_\text{stable} = D_\text{fail}/4 = 0.27$ m.
+# Material, geometry, the infinite-slope closed form, the two-stage
+# procedure, the measures and the pass/fail criterion, as the case module
+# `verification/cases/slope.py` states them.  Below: the stable and the
+# failing slope at the fine cells, then a sweep of β.
 
 # %%
 from dataclasses import replace
@@ -39,10 +12,13 @@ from dataclasses import replace
 import matplotlib.pyplot as plt
 import numpy as np
 
-from verification.cases import quick
+from verification.cases import describe, notebook_params, quick
 from verification.cases import slope as case
 
-P = replace(case.Params(), **case.QUICK) if quick() else case.Params()
+describe(case)
+
+# %%
+P = notebook_params(case.Params(), case.QUICK)
 PF = P if quick() else replace(P, **case.FULL)          # the fine run of the figures
 BETAS = case.QUICK_BETAS if quick() else case.BETAS
 print(P)
@@ -143,11 +119,11 @@ for h, rows in sweeps.items():
               f"{r['K_end']:7.2f} {r['wall']:5.1f}")
 
 # %% [markdown]
-# ## The test's assertion (default parameters)
+# ## The test's criterion (default parameters)
 
 # %%
 r0 = res if PF == P else case.run(P)
-err = case.error(r0)
 print(f"error = max({r0.runs[P.beta_stable].disp.max():.3f} / {case.d_stable(P):.3f}, "
-      f"{case.d_fail(P):.3f} / {r0.runs[P.beta_fail].disp.max():.3f}) = {err:.3f}  (TOL {case.TOL})")
-assert err < case.TOL
+      f"{case.d_fail(P):.3f} / {r0.runs[P.beta_fail].disp.max():.3f}) = {case.error(r0):.3f}  "
+      f"(TOL {case.TOL})")
+case.check(r0)
