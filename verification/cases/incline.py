@@ -6,7 +6,16 @@ Set-up (plane strain, x along the slope, y normal to it): the incline is
 an elastic slab (body 0) of ``slab`` = (length, thickness) on a fixed base
 y = 0; an elastic block (body 1) of ``block`` = (length, height) rests on
 it near its upslope end.  The slope angle theta enters through gravity,
-rotated to (g sin theta, -g cos theta).
+rotated to (g sin theta, -g cos theta).  Defaults: slab 2 x 0.2 m, block
+0.2 x 0.1 m, theta = 30 deg (tan theta = 0.577); both bodies E = 10 MPa,
+nu = 0.3, rho = 2000 kg/m^3; uGIMP, USF, 2 x 2 points per cell.
+
+Contact (seed section 2.4): each body has its own nodal fields; where both
+have mass at a node and approach, the body velocities are corrected towards
+the centre-of-mass velocity: the normal part removed, the tangential part
+reduced by at most mu times the normal correction (stick below that).  The
+normals and the detection are ``pympm.Contact``'s (``normals``,
+``detect``, ``min_share``, ``gap``).
 
 Closed form (rigid bodies, Coulomb friction mu, released from rest):
 
@@ -18,7 +27,7 @@ and block vibrate (the slab's top oscillates with an acceleration of the
 order of g whatever its stiffness), and a block riding on a vibrating
 base slips in ratchets even where mu > tan theta.  The closed form is for
 rigid bodies at rest, so the scene is first settled for ``settle_time``
-with local damping and the bodies stuck (``settle_mu``), then released:
+(1 s) with local damping and the bodies stuck (``settle_mu`` = 2), then released:
 damping off, friction mu, time reset to 0.  The centre-of-mass
 displacement of the block along the slope over ``t_end`` is compared with
 s(t_end).

@@ -4,11 +4,30 @@ paper section 2.4).
 
 The case ``incline`` tilts gravity over a grid-aligned slab, so its nodal
 normals are exact by construction and cannot reveal normal errors.  Here
-the slab (body 0) and the block (body 1) are particle lattices rotated by
-the slope angle theta, gravity is vertical, and the slab is held by
-velocity regions (boxes of nodes with v = 0) that lie well below its
-surface: the interface between slab and block crosses the grid cells at
-the angle theta.
+the slab (body 0, 2 x 0.3 m) and the block (body 1, 0.2 x 0.1 m) are
+particle lattices rotated so that their interface makes the angle alpha
+with the grid's x axis; gravity is turned so that the slope angle against
+gravity stays theta = 25 deg (at alpha = theta gravity is vertical), and
+the slab is held by velocity regions (boxes of nodes with v = 0) at least
+``hold_depth`` = 4 cells below its surface: the interface between slab and
+block crosses the grid cells at the angle alpha.  Both bodies E = 100 MPa,
+nu = 0.3, rho = 2000 kg/m^3, 2 x 2 points per cell, h = 0.025 m.
+
+Why the angle matters.  Contact acts on the velocity component along the
+interface normal at each node.  A normal off by delta turns part of the
+sliding velocity into an apparent approach, which is removed every step: a
+frictionless block loses roughly sin^2 delta of its relative velocity per
+step at the corrected nodes, so even a few degrees hold it back by several
+per cent over thousands of steps.  The York et al. (1999) nodal mass
+gradient sum_p m_p grad N_i(x_p) is exact for a grid-aligned face but
+several degrees off (up to 180 deg at the fringe nodes) on a tilted one.
+pympm's default takes the normal from the particle positions with a radial
+kernel of radius 2.5 h (the colour-function gradient of Brackbill, Kothe &
+Zemach 1992), which does not see the grid.  Contact is detected from the
+particle domains (deformed by F) along the normal line through each node,
+and a body with less than ``min_share`` of a node's mass takes no part in
+contact there: at such fringe nodes its velocity is the force over a small
+mass, and they would absorb normal impulse without friction.
 
 Local frame: s down the slope, n out of it; the slab fills
 [0, L] x [-T, 0], the block [s0, s0 + l] x [0, b].  A point (s, n) sits at
@@ -16,7 +35,7 @@ x = x_top + s cos(theta) + n sin(theta), y = y_top - s sin(theta) + n cos(theta)
 
 Closed form (rigid bodies, Coulomb friction mu, released from rest),
 ``incline.exact``: s(t) = 1/2 g (sin theta - mu cos theta) t^2 while
-mu < tan theta, s = 0 otherwise.  The procedure is that of ``incline``:
+mu < tan theta (= 0.466), s = 0 otherwise.  The procedure is that of ``incline``:
 settle with local damping and the bodies stuck, release (damping off,
 friction mu, time 0), and follow the block's centre of mass along the
 slope.  ``error`` is as in ``incline``.

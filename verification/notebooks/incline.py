@@ -1,31 +1,9 @@
 # %% [markdown]
 # # Frictional contact: blocks on an incline
 #
-# **Problem** (REFERENCES §2; Bardenhagen, Brackbill & Sulsky 2000). An elastic block
-# ($0.2 \times 0.1$ m, body 1) rests on a thicker elastic slab ($2 \times 0.2$ m,
-# body 0, fixed at its base); gravity is rotated by the slope angle
-# $\theta = 30°$ to $(g\sin\theta, -g\cos\theta)$. Both bodies: $E = 10$ MPa,
-# $\nu = 0.3$, $\rho = 2000$ kg/m³; uGIMP, USF, 2 × 2 points per cell.
-#
-# **Closed form** (rigid bodies, Coulomb friction $\mu$, released from rest):
-# $s(t) = \tfrac12 g(\sin\theta - \mu\cos\theta)\,t^2$ for $\mu < \tan\theta$, and
-# $s = 0$ (the block sticks) for $\mu \ge \tan\theta = 0.577$.
-#
-# **Procedure.** Released from a stress-free state, the elastic slab's top vibrates
-# with an acceleration of the order of $g$ whatever its stiffness, and a block on a
-# vibrating base slips in ratchets even where $\mu > \tan\theta$. The closed form is
-# for rigid bodies at rest, so the scene is first settled for 1 s with local damping
-# and the bodies stuck ($\mu = 2$), then released: damping off, friction $\mu$. A block
-# that should stick ($\mu \ge \tan\theta$) settles with its own friction instead (the
-# shear locked in at $\mu = 2$ would slip when the friction drops), and its error
-# counts the displacement during the settling too.
-#
-# **Contact algorithm** (seed §2.4): each body has its own nodal fields; where both
-# have mass at a node and approach, the body velocities are corrected towards the
-# centre-of-mass velocity: the normal part removed, the tangential part reduced by
-# at most $\mu$ times the normal correction (stick below that). Normals follow the
-# paper's master–slave hierarchy: the slab (master) takes the outward normal of its
-# own mass gradient (York et al. 1999), the block its negative.
+# Set-up, closed form, the settle-then-release procedure, the small block on
+# a large one, the stack of three bodies and the error measure, as the case
+# module `verification/cases/incline.py` states them.
 
 # %%
 from dataclasses import replace
@@ -34,9 +12,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from verification.cases import incline as case
-from verification.cases import quick
+from verification.cases import describe, overrides, quick
 
-Q = case.QUICK if quick() else {}
+describe(case)
+
+# %%
+Q = overrides(case.QUICK)
 P = replace(case.Params(), **Q)
 print(P)
 
@@ -134,3 +115,9 @@ for mu01, mu12 in ((0.7, 0.2), (0.2, 0.7), (0.4, 0.1), (0.7, 0.7)):
     e1, e2 = case.stack_error(r)
     print(f"{mu01:5.2f} {mu12:5.2f} {r.s_middle:9.5f} {r.s_exact[0]:9.5f} {r.s_top:9.5f} "
           f"{r.s_exact[1]:9.5f} {e1:7.4f} {e2:7.4f}")
+
+# %% [markdown]
+# ## Result: the test's criterion (μ = 0.2, the default, on this notebook's grid)
+
+# %%
+case.check(runs[0.2])

@@ -1,35 +1,9 @@
 # %% [markdown]
 # # Contact on an interface at any angle to the grid: the tilted incline
 #
-# **Problem** (REFERENCES §2 and §8; seed §2.4). The block-on-incline closed form holds
-# whatever the orientation of the slope relative to the grid. Here the slab (body 0,
-# $2 \times 0.3$ m) and the block (body 1, $0.2 \times 0.1$ m) are particle lattices
-# rotated so that their interface makes the angle $\alpha$ with the grid's $x$ axis;
-# gravity is turned so that the slope angle against gravity stays $\theta = 25°$, and
-# the slab is held by velocity regions (boxes of nodes with $v = 0$) at least four cells
-# below its surface. At $\alpha = \theta$ gravity is vertical. Both bodies: $E = 10$ MPa,
-# $\nu = 0.3$, $\rho = 2000$ kg/m³, 2 × 2 points per cell, $h = 0.025$ m.
-#
-# **Closed form** (rigid bodies, released from rest): $s(t) = \tfrac12 g(\sin\theta -
-# \mu\cos\theta)\,t^2$ for $\mu < \tan\theta = 0.466$, $s = 0$ above. The procedure is the
-# grid-aligned case's (`incline`): damped settling with the bodies stuck, then release.
-#
-# **Why the angle matters.** Contact acts on the velocity component along the interface
-# normal at each node. A normal off by $\delta$ turns part of the sliding velocity into
-# an apparent approach, which is removed every step: a frictionless block loses
-# roughly $\sin^2\delta$ of its relative velocity per step at the corrected nodes, so
-# even a few degrees hold it back by several per cent over thousands of steps. The York
-# et al. (1999) nodal mass gradient $\sum_p m_p \nabla N_i(x_p)$ is exact for a
-# grid-aligned face but several degrees off (up to 180° at the fringe nodes) on a
-# tilted one. pympm's default takes the normal from the particle positions with a
-# radial kernel of radius $2.5h$ (the colour-function gradient of Brackbill, Kothe &
-# Zemach 1992), which does not see the grid: measured against the exact face normal at
-# the interface nodes, within 0.05° at every angle.
-#
-# Contact is detected from the particle domains (deformed by $F$) along the normal line
-# through each node, and a body with less than 20 % of a node's mass takes no part in
-# contact there (`min_share`): at such fringe nodes its velocity is the force over a
-# small mass, and without the threshold they absorb normal impulse without friction.
+# Set-up, closed form, why the interface angle matters for the contact
+# normals, and the measured errors, as the case module
+# `verification/cases/tilted.py` states them.
 
 # %%
 from dataclasses import replace
@@ -37,10 +11,13 @@ from dataclasses import replace
 import matplotlib.pyplot as plt
 import numpy as np
 
-from verification.cases import quick
+from verification.cases import INTERP_KINDS, describe, overrides, quick
 from verification.cases import tilted as case
 
-Q = case.QUICK if quick() else {}
+describe(case)
+
+# %%
+Q = overrides(case.QUICK)
 ANGLES = (10.0, 45.0) if quick() else case.ANGLES
 P = replace(case.Params(), **Q)
 print(P)
@@ -109,9 +86,10 @@ for h, rows in conv.items():
     print(f"{h:8.4f} " + " ".join(f"{100 * e:+7.2f}%" for _, e, _ in rows))
 
 # %% [markdown]
-# ## Check (the test's assertion)
+# ## Result: the test's criterion (uGIMP, the first μ above, at the largest angle)
 
 # %%
 r = table["ugimp", MUS[0]][-1][2]
-assert case.error(r) < case.TOL, case.error(r)
-print(f"alpha = {r.params.alpha}°, mu = {r.params.mu}: error {100 * case.error(r):.3f} % < {100 * case.TOL:.0f} %")
+print(f"alpha = {r.params.alpha}°, mu = {r.params.mu}: error {100 * case.error(r):.3f} % "
+      f"(TOL {100 * case.TOL:.0f} %)")
+case.check(r)
