@@ -4,22 +4,29 @@ maximum void ratio stops dilating and becomes a new continuum.
 Model: a Mohr-Coulomb point's void ratio is e = (1 + e0) J - 1 with
 J = det F; when e reaches e_max (J >= (1 + e_max) / (1 + e0)) the point
 returns with psi = 0 from then on and moves to a new body, created on first
-use, which the contact algorithm then treats as a separate continuum.
+use and ranked after every body in the contact hierarchy, which the contact
+algorithm then treats as a separate continuum: the loose sand can slide
+over the dense sand beneath it.
 
 Two checks:
 
 1. Element (``run_element``): one point of sand under an isotropic
-   confinement p0 is driven (``Simulation.drive``) by a simple shear with a
-   slight imposed expansion, L = [[0, gamma_dot], [0, eps_dot]], so that J
-   grows steadily and crosses the cut-off at a known time.  Before the cut
-   the plastic volumetric over the plastic shear strain increment follows
-   the flow rule with psi (the dilatancy the element tests verify); after it
-   the plastic volumetric strain must not grow at all (psi = 0, the stress
-   stays compressive on the yield plane).
+   confinement p0 = 1 MPa is driven (``Simulation.drive``) by a simple
+   shear with a slight imposed expansion, L = [[0, gamma_dot], [0,
+   eps_dot]], so that J = (1 + dt eps_dot)^k grows steadily and crosses the
+   cut-off (1 + e_max) / (1 + e0) at a known step (e_max = 0.51 here).
+   Before the cut the plastic volumetric over the equivalent plastic strain
+   increment follows the flow rule with psi, sin psi / sqrt(1/3 +
+   sin^2 psi / 9) (``dilatancy``; the dilatancy the element tests verify);
+   after it the plastic volumetric strain must not grow at all (psi = 0,
+   the stress stays compressive on the yield plane).
 
-2. Shear box (``run``): a sand layer on a fixed base between smooth
-   (slip) side walls, sheared by a top plate (a velocity region moving in
-   x).  The sand dilates in the band under the plate; points there reach
+2. Shear box (``run``): a 2 x 0.4 m sand layer on a fixed base between
+   smooth (slip) side walls, at rest under gravity (sigma_h = K0 sigma_v,
+   K0 = 1 - sin phi), sheared by a top plate (a velocity region: the top
+   node row between 0.2 m from either end, moving in x at 0.05 m/s).
+   Contact is on; the new body's friction against the dense sand is
+   tan phi.  The sand dilates in the band under the plate; points there reach
    e_max and join a new body; with contact, that loose body slides with the
    plate over the dense sand beneath, which stays at rest.  Measured: bodies
    present, points cut, the mean velocity of the loose and the dense sand

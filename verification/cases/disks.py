@@ -4,7 +4,8 @@ Two elastic disks of radius r = 0.2 m, centred at (0.2, 0.2) and (0.8, 0.8)
 in the unit square (20 x 20 cells, h = 0.05 m, 2 x 2 particles per cell,
 E = 1000 Pa, nu = 0.3, rho = 1000 kg/m^3, plane strain), move towards each
 other along the diagonal with velocities +(0.1, 0.1) and -(0.1, 0.1) m/s
-(dt = 1 ms, t_end = 3.5 s, no gravity, free grid sides).
+(dt = 1 ms, t_end = 3.5 s, no gravity, free grid sides; 416 particles).
+Defaults: uGIMP, USF, FLIP, light-node guard off (mass_tol = 0, see below).
 
 Two ways of letting the disks meet are run:
 
@@ -35,10 +36,14 @@ Closed-form facts
   = the particle half-size) or h (MPM) of it in both directions.  Along the
   diagonal that happens while the surface gap g still satisfies roughly
   g / sqrt(2) < 2 (h + l_p), i.e. about 2 (h + l_p) / (2 v) = 0.6 s before
-  t_c.  Contact is velocity based (Bardenhagen et al. 2000): a shared node
-  where the bodies approach is corrected at once, so the first correction
-  comes at the overlap time, long before the surfaces touch; the kinetic
-  energy starts to fall soon after, as the corrected nodes gain mass.
+  t_c.  The seed's contact (Bardenhagen et al. 2000) is detected from
+  velocities: a shared node where the bodies approach is corrected at
+  once, so the first correction comes at the overlap time, long before the
+  surfaces touch.  pympm's default detects contact from the particle
+  domains instead (``detect="domains"``): a node is corrected only where
+  the two bodies' domains, deformed by F, touch along the normal line
+  through it, and the first correction comes within one cell of approach
+  of t_c (``touch_window``).
 
 Measured (default parameters, deterministic) are the energies, the first
 correction and kinetic-energy drop, the time of the kinetic-energy

@@ -1,32 +1,23 @@
 # %% [markdown]
 # # The dilation cut-off: loosened sand becomes a new continuum
 #
-# **Model** (seed §3.2). A Mohr–Coulomb point carries the void ratio
-# $e = (1 + e_0)\,J - 1$, $J = \det F$. When $e$ reaches $e_\max$ the point stops
-# dilating (it returns with $\psi = 0$ from then on) and joins a new body, created on
-# first use and ranked after every body in the contact hierarchy, so that the loose
-# sand can slide over the dense sand beneath it. The paper uses $e_0 = 0.5$,
-# $e_\max = 0.8$ and $\psi = 5°$; here $\psi = 20°$ and $e_\max = 0.6$ (element:
-# 0.51) so that the cut-off is reached after a shear strain of tenths rather than
-# units, and the check runs in seconds. The mechanism is the same.
+# The model, the element check and the shear box, as the case module
+# `verification/cases/cutoff.py` states them.
 
 # %%
-from dataclasses import replace
-
 import matplotlib.pyplot as plt
 import numpy as np
 
 from verification.cases import cutoff as case
-from verification.cases import quick
+from verification.cases import describe, notebook_params
+
+describe(case)
 
 # %% [markdown]
 # ## 1. Element: one point, simple shear with a slight imposed expansion
 #
-# $L = \begin{pmatrix}0 & \dot\gamma\\ 0 & \dot\varepsilon\end{pmatrix}$ under an
-# isotropic confinement of 1 MPa: $J = (1 + \Delta t\,\dot\varepsilon)^k$ crosses
-# $(1 + e_\max)/(1 + e_0)$ at a known step. Before it, the plastic volumetric over the
-# equivalent plastic strain increment is the flow rule's
-# $\sin\psi / \sqrt{1/3 + \sin^2\psi/9}$; after it, zero.
+# The plastic volumetric against the equivalent plastic strain: the flow
+# rule's slope up to the cut-off (red), flat after it.
 
 # %%
 er = case.run_element()
@@ -46,14 +37,11 @@ plt.show()
 # %% [markdown]
 # ## 2. Shear box: a sand layer sheared by a top plate
 #
-# A 2 × 0.4 m layer on a fixed base between smooth side walls (without them the
-# cohesionless ends would slump), at rest under gravity ($\sigma_h = (1 - \sin\phi)
-# \sigma_v$), sheared by a plate (the top node row between 0.2 m from either end moving
-# at 0.05 m/s). Contact is on; the new body's friction against the dense sand is
-# $\tan\phi$.
+# The cut points and the velocities of the loose and the dense sand over
+# time; the figure shows the bodies and the void ratio at the end.
 
 # %%
-P = replace(case.Params(), **case.QUICK) if quick() else case.Params()
+P = notebook_params(case.Params(), case.QUICK)
 r = case.run(P)
 print(f"bodies at the end: {r.bodies[-1]}, points past the cut-off: {r.n_cut[-1]}, "
       f"cut points exactly the new body: {r.consistent}, wall {r.seconds:.1f} s")
@@ -73,3 +61,9 @@ for ax in axs:
     ax.set_ylabel("y [m]")
 axs[1].set_xlabel("x [m]")
 plt.show()
+
+# %% [markdown]
+# ## Result: the test's criterion
+
+# %%
+case.check(r)

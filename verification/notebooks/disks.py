@@ -13,41 +13,12 @@
 # %% [markdown]
 # # Verification: elastic disk collision, one shared field against multi-body contact
 #
-# **Problem** (Sulsky, Zhou & Schreyer 1995; REFERENCES.md section 1). Two elastic disks of
-# radius r = 0.2 m, centred at (0.2, 0.2) and (0.8, 0.8) in the unit square, move towards
-# each other along the diagonal with velocities +(0.1, 0.1) and -(0.1, 0.1) m/s.
-# The grid has 20 x 20 cells (h = 0.05 m) and 2 x 2 particles per cell (416 particles).
-# The material is linear elastic: E = 1000 Pa, nu = 0.3, rho = 1000 kg/m^3, plane strain.
-# The run uses dt = 1 ms up to t_end = 3.5 s, with no gravity and free grid sides.
-# Defaults: uGIMP, USF, FLIP, light-node guard off (mass_tol = 0).
-#
-# **Two ways for the disks to meet.** With one shared nodal field (the original MPM of
-# Sulsky et al. 1995) the disks interact through the common nodal velocity once their
-# stencils reach the same nodes. With `pympm.Contact(friction=0)` each disk has its own
-# nodal field. Where both disks have mass at a node and approach each other, the body
-# velocities are corrected so that they do not interpenetrate (Bardenhagen, Brackbill &
-# Sulsky 2000).
-#
-# **What is exact.**
-# * The total momentum is zero and conserved to round-off. The asserted error is
-#   max |sum m v| / sum m |v0|, with TOL = 1e-12.
-# * Until the disks first share a node they move rigidly. Surfaces moving rigidly would
-#   touch at t_c = (0.6 sqrt 2 - 0.4) / (0.2 sqrt 2) = 1.586 s.
-# * The disks first share a node at a time that follows from the particle positions and
-#   the stencil support alone (`overlap_time`). A node lies in a particle's support when
-#   it is within h + l_p of the particle in both directions (uGIMP, l_p = h/4) or within
-#   h (MPM). Along the diagonal that happens about 2 (h + l_p) / (2 v) = 0.6 s before t_c.
-#
-# The seed's contact (Bardenhagen et al. 2000) is detected from velocities: a shared node
-# where the bodies approach is corrected at once, so the first correction would come at
-# the overlap time, well before the surfaces touch. pympm's default detects contact from
-# the particle domains instead (`detect="domains"`): a node is corrected only where the
-# two bodies' domains, deformed by F, touch along the normal line through it. The first
-# correction then comes within one cell of approach of t_c.
-#
-# **Measured.** Kinetic, strain and total energy; first contact; the minimum of the
-# kinetic energy; separation; the rebound ratio; the energy lost by the collision for FLIP
-# and for PIC blends; and the momentum error.
+# Problem, the two ways for the disks to meet, what is exact (momentum, the
+# rigid touch, the stencil overlap) and the contact detection, as the case
+# module `verification/cases/disks.py` states them.  Measured below:
+# kinetic, strain and total energy; first contact; the minimum of the
+# kinetic energy; separation; the rebound ratio; the energy lost by the
+# collision for FLIP and for PIC blends; and the momentum error.
 
 # %%
 # %matplotlib inline
@@ -57,11 +28,14 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from verification.cases import quick
+from verification.cases import INTERP_KINDS, describe, notebook_params, quick
 from verification.cases import disks as case
 
+describe(case)
+
+# %%
 t_start = time.perf_counter()
-base = case.quick_params() if quick() else case.Params()
+base = notebook_params(case.Params(), case.QUICK)
 t_c = case.rigid_contact_time(base)
 t_ov = {i: case.overlap_time(replace(base, interp=i)) for i in ("ugimp", "mpm")}
 runs = {
@@ -239,7 +213,7 @@ for s in sweep:
 # ## Sensitivity of the FLIP contact result to dt, and a finer grid
 #
 # The energy change after separation with contact depends on the time step. The bound
-# ENERGY_TOL = 0.015 in the test describes the default run (dt = 1 ms), not a converged
+# `ENERGY_TOL` of the case describes the default run (dt = 1 ms), not a converged
 # value. The one-field result hardly depends on dt.
 #
 # At h = 0.025 m (1624 particles) the contact run with the seed's velocity detection did
@@ -331,3 +305,9 @@ for h in grid_hs:
         if ss:
             print(f"{h:7.4f} {interp:>7} {ss['energy_loss']:+8.4f} {ss['momentum']:9.1e} "
                   f"{ss['t_corrected'] - t_c:+22.3f}")
+
+# %% [markdown]
+# ## Result: the test's criterion (contact, FLIP, uGIMP at the defaults)
+
+# %%
+case.check(runs["contact, FLIP, uGIMP"])

@@ -31,7 +31,7 @@ import numpy as np
 
 from pympm.plasticity import REGIONS
 from verification.cases import mc_return as case
-from verification.cases import describe, notebook_params, quick
+from verification.cases import describe, notebook_params
 
 describe(case)
 

@@ -23,7 +23,7 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from verification.cases import describe, notebook_params, quick
+from verification.cases import describe, notebook_params
 from verification.cases import rotation as case
 
 describe(case)
