@@ -85,7 +85,7 @@ to its own bound (``bounds``; the notebook asserts them): the plateaus sit
 at 60-100 % of their bounds, the dilatancy ratios and f(S) at round-off.
 A wrong k, sigma_c, flow direction or region would miss by far more.
 """
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 import math
 import time
 

@@ -48,7 +48,7 @@ sigma_r(0) = sigma_theta(0) = (3 - 2 nu) / (8 (1 - nu)) rho w^2 R^2.
 It must stay bounded (at most about twice the static value for this
 suddenly-applied load).
 """
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 import math
 import time
 

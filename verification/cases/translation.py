@@ -41,7 +41,7 @@ TOL = 1e-12 is ten times that worst-case linear accumulation: a wrong Eq. 30
 (x += dt pi / m_p), a partition-of-unity defect or a spurious force gives
 errors of order 1e-3 to 1.
 """
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 import time
 
 import numpy as np
