@@ -14,9 +14,11 @@ form and its source; the notebook renders it (``describe``) instead of
 restating it.
 
 The helpers shared by the cases, their notebooks and the benchmarks live
-here: quick mode (``quick``, ``overrides``, ``notebook_params``), the criterion
-(``within``), the docstring as Markdown (``describe``), the fitted order
-(``fit_order``) and the Mohr-Coulomb yield function (``yield_f``).
+here: the interpolations (``INTERPS``, pympm.grid's one list, and the
+subset ``INTERP_KINDS``), quick mode (``quick``, ``overrides``,
+``notebook_params``), the criterion (``within``), the docstring as Markdown
+(``describe``), the fitted order (``fit_order``) and the Mohr-Coulomb yield
+function (``yield_f``).
 """
 import dataclasses
 import math
