@@ -13,7 +13,8 @@ strain energy.  Two configurations:
       u_y(Y) = -(rho g / M) (H Y - Y^2 / 2),  M = E (1 - nu) / ((1 + nu)(1 - 2 nu)).
 
   sigma_yy(Y) with Y the initial height is exact also at finite strain (the
-  weight above a material point per unit width); u_y is small-strain.
+  weight above a material point per unit width); u_y is small-strain (the
+  base strain is 1.5 % at the defaults).
 * ``"light"``: a free-standing column ``width`` cells wide (default 2.37 h)
   whose sides lie off the cell boundaries (left side at ``offset`` h, right
   side 0.001 h short of a node line, so the bulge (nu = 0.3) carries it
@@ -46,10 +47,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import pympm
+from pympm.grid import INTERPS
 from pympm.geometry import ParticleSet, rectangle
-from verification.convergence import fit_order
+from verification.cases import fit_order, within
 
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
 
 
 @dataclass
@@ -263,6 +264,13 @@ def error(result, base_skip=None):
     m = result.Y >= base_skip
     ex = exact(result.Y[m], p)
     return _rel(result.vol0[m], result.stress[1][m], ex["syy"])
+
+
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: the column settled and error(result) < TOL."""
+    assert result.settled, f"column did not settle: {result.failure or result.energy}"
+    return within("column", error(result), TOL)
 
 
 def lateral_error(result):

@@ -11,6 +11,12 @@ elastic trial S^B = sigma^k + C : sym(dt L) with de_zz = 0, the closed-form
 return S = R(S^B), push-forward sigma^{k+1} = dF S dF^T / dJ in the plane
 (sigma_zz is not pushed forward).  Positions do not move.
 
+Materials (``MATERIALS``; E = 20 MPa, nu = 0.40, seed Section 3.2): the
+seed's sand (c = 0, phi = 35 deg, psi = 5 deg) and clay (c = 100 kPa,
+phi = 1 deg, psi = 0), an associated set (c = 20 kPa, phi = psi = 30 deg)
+and Tresca (c = 100 kPa, phi = psi = 0).  Start sigma = -p0 I, p0 =
+100 kPa; strain increment |dt L| = de = 1e-5 per step.
+
 (1) Biaxial compression, constant confinement.  From sigma = -p0 I the axial
 rate L22 = -de/dt < 0 is prescribed and L11 is found every step (secant on
 L11, the particle's F, stress and state restored between trials) such that
@@ -79,13 +85,14 @@ to its own bound (``bounds``; the notebook asserts them): the plateaus sit
 at 60-100 % of their bounds, the dilatancy ratios and f(S) at round-off.
 A wrong k, sigma_c, flow direction or region would miss by far more.
 """
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 import math
 import time
 
 import numpy as np
 
 import pympm
+from verification.cases import within, yield_f
 
 #: name -> (c [Pa], phi [deg], psi [deg]); sand and clay from the seed (Section 3.2).
 MATERIALS = {
@@ -150,14 +157,6 @@ def exact(params, name, test="biaxial", s_mean=None):
     sm = -p0 if s_mean is None else s_mean
     ph = math.radians(phi)
     return {"tau": c * math.cos(ph) - sm * math.sin(ph), "ratio": spsi}
-
-
-def yield_f(sig, c, phi):
-    """Seed Eq. 32 for stresses (..., 4) [Pa]: (s3 - s1)/2 + (s3 + s1) sin phi / 2 - c cos phi."""
-    s = principal(sig)
-    ph = math.radians(phi)
-    return 0.5 * (s[..., 2] - s[..., 0]) + 0.5 * (s[..., 2] + s[..., 0]) * math.sin(ph) \
-        - c * math.cos(ph)
 
 
 def principal(sig):
@@ -314,7 +313,7 @@ def analyse(h, params, name):
     ang = lambda a: 0.5 * np.degrees(np.arctan2(2 * a[:, 3], a[:, 0] - a[:, 1]))
     return {"S": S, "trial": trial, "region": region, "dep": dep, "ep": ep,
             "dgamma": ep[:, 2] - ep[:, 0], "dev": ep.sum(axis=1),
-            "f_S": yield_f(S, c, phi), "f_sigma": yield_f(sn, c, phi),
+            "f_S": yield_f(principal(S), c, phi), "f_sigma": yield_f(principal(sn), c, phi),
             "return_diff": np.abs(R4 - S).max(axis=1) / scale,
             "angle_sigma": ang(h["stress"]), "angle_S": ang(S), "angle_dep": ang(dep)}
 
@@ -453,6 +452,15 @@ def error(result):
     return float(max(errors(result).values()))
 
 
+def check(result):
+    """The criterion of verification/test_cases.py and of the notebook's
+    last cell: every check within its own bound (``bounds``) and
+    error(result) < TOL."""
+    for k, (e, b) in bounds(result).items():
+        assert e < b, (k, e, b)
+    return within("mc_element", error(result), TOL)
+
+
 def bounds(result):
     """Named (relative error, its own bound) for the plateau checks, and
     (error, ROUND_TOL) for the round-off checks: dilatancy ratios, f(S), and
@@ -479,7 +487,3 @@ def bounds(result):
 #: Round-off checks (sums over a few thousand steps of exact per-step identities).
 ROUND_TOL = 1e-9
 TOL = 8 * Params().de
-
-
-def quick_params():
-    return replace(Params(), **QUICK)
