@@ -84,7 +84,10 @@ def package_ffi():
     sources = sorted(os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(CSRC, "*.c")))
     ffi.set_source("pympm._mpm", '#include "mpm.h"', sources=sources,
                    include_dirs=["csrc"],
-                   extra_compile_args=["-std=c99", "-O3", "-fno-trapping-math"]
+                   # -fno-wrapv undoes the -fwrapv of Python's own CFLAGS, which
+                   # kept gcc from simplifying the index arithmetic of the P2G
+                   # loops (callgrind: 9 % more instructions in the mass pass)
+                   extra_compile_args=["-std=c99", "-O3", "-fno-trapping-math", "-fno-wrapv"]
                    + arch_flags() + omp + cflags + san,
                    extra_link_args=omp + libs + ["-lm"] + san)
     return ffi
