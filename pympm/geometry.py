@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._core import InvalidInputError
+from ._core import InvalidInputError, as_count, as_number
 
 __all__ = ["ParticleSet", "rectangle", "disk", "polygon", "lattice"]
 
@@ -87,12 +87,14 @@ class ParticleSet:
         return ParticleSet(self.pos[mask], self.vol0[mask], self.half0[mask])
 
 
+#: Most particles per cell and direction a lattice takes (64 x 64 per cell).
+MAX_PPC = 64
+
+
 def _check_lattice(h, ppc):
-    if not (np.isfinite(h) and h > 0):
-        raise InvalidInputError(f"h: cell size must be > 0, got {h}")
-    if int(ppc) != ppc or ppc < 1:
-        raise InvalidInputError(f"ppc: particles per cell direction must be an integer >= 1, got {ppc}")
-    return float(h), int(ppc)
+    h = as_number(h, "h", strict=True, what="a cell size [m]")
+    ppc = as_count(ppc, "ppc", minimum=1, maximum=MAX_PPC)
+    return h, ppc
 
 
 def _axis(lo, hi, o, d):

@@ -238,14 +238,7 @@ def names(key, message):
 
 
 #: defects found and left for later: (parameter, outcome) -> what happens
-KNOWN = {
-    # geometry._check_lattice converts ppc with int(): NaN and inf raise a
-    # raw ValueError/OverflowError; and it has no upper bound: 2**63 reaches
-    # np.arange ("Maximum allowed size exceeded"), about 1e4 would allocate
-    # 1e8 points per cell
-    ("ppc", "other"): "ppc NaN, inf or beyond the array size: raw ValueError/OverflowError",
-    ("ppc", "unnamed"): "ppc NaN, inf or huge in TOML: the error names body[i], not ppc",
-}
+KNOWN = {}
 
 
 def record(test, bad, outcome, exc=None, value=None):
