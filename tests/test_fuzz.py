@@ -68,6 +68,7 @@ def reals(lo, hi):
 
 NOT_A_NUMBER = [NAN, INF, -INF, "x", None, [1.0], HUGER]
 NOT_A_COUNT = [1.5, NAN, INF, "3", None, HUGE, 2 ** 70, [2]]
+NOT_A_NUMBER_OR_NONE = [v for v in NOT_A_NUMBER if v is not None]
 
 
 def bad(*extra, base=NOT_A_NUMBER):
@@ -258,13 +259,20 @@ def record(test, bad, outcome, exc=None, value=None):
         raise AssertionError(text) from exc
 
 
+PHYSICAL = (pympm.BoundsError, pympm.JacobianError, pympm.NonFiniteError, pympm.UnstableError)
+
+
 def judge(test, bad, value, action):
     """Run ``action``; classify as ran / clear / other / unnamed / silent / refused."""
     faulthandler.dump_traceback_later(HANG_S, exit=True)
     try:
         action()
     except pympm.MpmError as exc:
-        if bad is None:
+        if bad is None and isinstance(exc, PHYSICAL):
+            # valid input whose motion fails (a point leaves the box, F
+            # inverts): reported with its step and particle, as it must be
+            record(test, bad, "ran", exc, value)
+        elif bad is None:
             record(test, bad, "refused", exc, value)
         elif names(bad[1], str(exc)):
             record(test, bad, "clear", exc, value)
@@ -424,9 +432,12 @@ SOLVER_BAD = {"dt": bad(0.0, -1.0, "fast"), "pic": bad(-0.1, 1.5), "damping": ba
               "mass_tol": bad(-1.0), "threads": bad(-1, 1025, base=NOT_A_COUNT),
               "interp": bad("linear", 3, None, base=[]), "scheme": bad("rk4", 0, None, base=[]),
               "gravity": bad([NAN, 0.0], [1.0], "down", 5.0, None, base=[]),
-              "courant": bad(-0.1, 2.5), "dt_max": bad(0.0, -1.0)}
+              # None is their default (a valid value)
+              "courant": bad(-0.1, 2.5, base=NOT_A_NUMBER_OR_NONE),
+              "dt_max": bad(0.0, -1.0, base=NOT_A_NUMBER_OR_NONE)}
 FIELD_BAD = {"mass": [0.0, -1.0, NAN], "vol0": [-1.0, NAN], "pos": [NAN, 1e3, -1e3],
-             "vel": [NAN, INF], "stress": [NAN, INF], "F": [NAN, 0.0, -1.0],
+             # F_xx = 0 leaves det F = -F_xy F_yx, positive after a rotation: -1 does not
+             "vel": [NAN, INF], "stress": [NAN, INF], "F": [NAN, -1.0],
              "state": [NAN, INF]}
 
 
