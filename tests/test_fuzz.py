@@ -186,8 +186,8 @@ def scenes(draw, invalid=True):
         ("run", "max_energy_growth", bad(-1.0)),
     ]
     if auto:
-        options += [("solver", "courant", bad(0.0, -0.1, 2.5)),
-                    ("solver", "dt_max", bad(0.0, -1.0))]
+        options += [("solver", "courant", bad(0.0, -0.1, 2.5, base=NOT_A_NUMBER_OR_NONE)),
+                    ("solver", "dt_max", bad(0.0, -1.0, base=NOT_A_NUMBER_OR_NONE))]
     else:
         options.append(("solver", "dt_max", st.just(1e-3)))   # only with dt = "auto"
     if kind == "mohr-coulomb":
@@ -376,8 +376,9 @@ def _has_none(v):
     return False
 
 
-#: Scene keywords that the [solver] table does not take (scene_file.SOLVER)
-TOML_UNSUPPORTED = ("courant", "dt_max")
+#: Scene keywords that the [solver] table does not take (scene_file.SOLVER):
+#: none since the solver keys are one list (pympm/solver.py)
+TOML_UNSUPPORTED = ()
 
 
 @given(scenes())
