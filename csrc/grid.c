@@ -27,15 +27,17 @@ mpm_status mpm_grid_spec_check(mpm_ctx *ctx, const mpm_grid_spec *spec)
      * (nx may be as large as INT64_MAX) */
     const double nxn = (double)spec->nx + (1 + 2 * MPM_PAD), nyn = (double)spec->ny + (1 + 2 * MPM_PAD);
     MPM_CHECK(ctx, nxn * nyn < 2.0e9, MPM_EINVAL,
-              "grid of %lld x %lld cells is too large: %.4g nodes with the padding, at most 2e9",
+              "nx, ny: a grid of %lld x %lld cells is too large: %.4g nodes with the padding, "
+              "at most 2e9",
               (long long)spec->nx, (long long)spec->ny, nxn * nyn);
+    static const char *const side[4] = {"xmin", "xmax", "ymin", "ymax"};
     for (int s = 0; s < 4; s++) {
         MPM_CHECK(ctx, spec->bc[s] >= MPM_BC_FREE && spec->bc[s] <= MPM_BC_FRICTION, MPM_EINVAL,
-                  "boundary condition %d on side %d is not one of free (0), fixed (1), slip (2), "
-                  "friction (3)", spec->bc[s], s);
+                  "bc %s: condition %d is not one of free (0), fixed (1), slip (2), "
+                  "friction (3)", side[s], spec->bc[s]);
         MPM_CHECK(ctx, spec->bc[s] != MPM_BC_FRICTION || (isfinite(spec->mu[s]) && spec->mu[s] >= 0.0),
-                  MPM_EINVAL, "wall friction mu = %g on side %d must be finite and >= 0",
-                  spec->mu[s], s);
+                  MPM_EINVAL, "wall_mu %s: wall friction mu = %g must be finite and >= 0",
+                  side[s], spec->mu[s]);
     }
     return MPM_OK;
 }
