@@ -136,9 +136,8 @@ int mpm_contact_node(int k, const double *m, double *v, const double *grad, cons
 #define MPM_COLOUR_R 2.5
 /* Domains closer than this [cells] count as touching: the F-deformed
  * domains of two bodies pressed together do not tile exactly, and with a
- * zero allowance contact flickered at a sliding interface (grid-aligned
- * incline, mu = 0.4: the sliding acceleration 2.0 % too high; 0.5 % with
- * 0.05 h, the same with 0.25 h). */
+ * zero allowance contact flickered at a sliding interface (figures in
+ * docs/MEASUREMENTS.md). */
 #define MPM_TOUCH_TOL 0.05
 typedef struct {
     double g[MPM_MAX_BODIES][MPM_TILE * MPM_TILE][2];

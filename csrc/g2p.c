@@ -19,9 +19,9 @@ static void pass_merge(pass_result *into, const pass_result *r)
  * x_p += dt sum v_i N_ip with v_i = pi_i / m_i (corrected Eq. 30).
  * USL: then the stress update from the updated nodal velocities.  The
  * next step's stencils are computed in a pass of their own (step.c): fused
- * into this loop they cost more than the two loops apart (MPM 100k: 16.3
- * against 6.3 + 6.5 ns per particle), the loop being too long for the
- * out-of-order window to overlap consecutive particles. */
+ * into this loop they cost more than the two loops apart
+ * (docs/MEASUREMENTS.md), the loop being too long for the out-of-order
+ * window to overlap consecutive particles. */
 MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, pass_result *r,
                          const int W, const int K)
 {

@@ -101,8 +101,8 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
          * four hats of its cell, scaled by its weight (Eq. 16), as one
          * 2 x 2 block: hat_block's operations, in a loop over the points
          * that the compiler vectorises (bit for bit the same; -fno-trapping-
-         * math lets floor vectorise).  The pass took 32 ns per gauss2 particle
-         * point by point, 25 ns so (100k, 1 thread). */
+         * math lets floor vectorise; faster than point by point:
+         * docs/MEASUREMENTS.md). */
         const int nq = d->ngp;
         if (nq == 1) {
             /* one point at the particle, weight 1: MPM's hats (x + F 0 = x) */

@@ -189,7 +189,7 @@ static void jacobi3(double A[3][3], double V[3][3])
 static void eig2(double sxx, double syy, double sxy, double *hi, double *lo, double *c,
                  double *s)
 {
-    /* sqrt rather than hypot: hypot's overflow care cost 15 % of a fully
+    /* sqrt rather than hypot: hypot's overflow care is costly in a fully
      * plastic step, and squares of stresses below 1e150 Pa cannot overflow */
     const double mean = 0.5 * (sxx + syy), d = 0.5 * (sxx - syy);
     const double r = sqrt(d * d + sxy * sxy);

@@ -105,7 +105,7 @@ MPM_HOT void mpm_p2g_internal_force(mpm_sim *s)
  * (perm[q0 .. q1)), one step at a time.  Each loop runs over independent
  * particles; the update, kept apart from the gather and the scatter, is
  * ready to be vectorised across particles (on its own the split measured
- * within noise: docs/DEVELOPMENT.md). */
+ * within noise: docs/MEASUREMENTS.md). */
 MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
                       mpm_fault *fault, const int W, const int K)
 {

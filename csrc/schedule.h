@@ -14,8 +14,8 @@
 /* This thread's share [*k0, *k1) of colour c's tile list: contiguous
  * runs of tiles holding equal numbers of particles (cprefix, from the tile
  * sort).  Contiguous shares keep a thread's particles and nodes together
- * in memory; measured against tile-by-tile dynamic scheduling, 2 threads
- * ran 16-18 % faster (MPM, uGIMP, 100k). */
+ * in memory (faster than tile-by-tile dynamic scheduling:
+ * docs/MEASUREMENTS.md). */
 static inline void mpm_colour_share(const mpm_sim *s, int c, int64_t *k0, int64_t *k1)
 {
 #ifdef _OPENMP

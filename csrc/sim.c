@@ -55,8 +55,8 @@ static mpm_status stencil_alloc(mpm_ctx *ctx, mpm_sim *s, const mpm_interp_def *
 }
 
 /* Threads for a scene: below MPM_SERIAL_BELOW particles a parallel region
- * costs more than it saves (measured: 64 particles took 7x longer per step
- * on 2 threads), so small scenes run on one.  Results do not depend on it. */
+ * costs more than it saves (docs/MEASUREMENTS.md), so small scenes run on
+ * one.  Results do not depend on it. */
 #define MPM_SERIAL_BELOW 4096
 static int threads_of(const mpm_solver_spec *v, int64_t n)
 {

@@ -109,7 +109,7 @@ MPM_INLINE void mpm_interp4(const mpm_sim *s, int64_t p, const double *restrict 
  * momentum x, y, unused).  Scalar on purpose, as is mpm_tp_force: values
  * computed one by one and combined as a vector pass through the stack,
  * and a vector load of separately stored values cannot be forwarded from
- * the store buffer (measured: the mass pass took 45 % longer). */
+ * the store buffer (the mass pass took longer: docs/MEASUREMENTS.md). */
 MPM_INLINE void mpm_tp_mass_momentum(const mpm_sim *s, int64_t p, double *restrict mp,
                                      double m, double px, double py, const int W, const int K)
 {
