@@ -186,14 +186,8 @@ mpm_status mpm_sim_checkpoint_read(mpm_ctx *ctx, const void *buf, int64_t nbytes
     mpm_solver_spec sv;
     mpm_status st = MPM_OK;
     mpm_sim *s = NULL;
-    {
-        const unsigned char *q = take(&r, end, sizeof gs);
-        if (!q) return MPM_FAIL(ctx, MPM_EINVAL, -1, -1, "checkpoint: the buffer ends early");
-        memcpy(&gs, q, sizeof gs);
-        q = take(&r, end, sizeof sv);
-        if (!q) return MPM_FAIL(ctx, MPM_EINVAL, -1, -1, "checkpoint: the buffer ends early");
-        memcpy(&sv, q, sizeof sv);
-    }
+    CK_TAKE(&gs, sizeof gs);
+    CK_TAKE(&sv, sizeof sv);
     if (threads >= 0) sv.threads = threads;
     MPM_TRY(mpm_sim_alloc(ctx, &gs, &sv, h.n, h.nstate, &s));
     CK_TAKE(s->mat, (size_t)h.nmat * sizeof(mpm_material));
