@@ -264,7 +264,7 @@ def savings(n=100000, log=None, quick=False):
                 lambda: _block_sim(cells, cells + 2, material=NEVER_YIELDS), st_small, reps)
     check = _block_sim(min(cells, 40), min(cells, 40) + 2, material=NEVER_YIELDS)
     check.run(st_small + WARMUP, progress=False)
-    eps_p = float(np.max(np.abs(np.array(check.state)[0])))
+    eps_p = float(np.max(np.abs(check.state[:, 0])))
     add("elastic vs Mohr-Coulomb that never yields",
         "material kind elastic (transfer.h: m->kind == MPM_MAT_ELASTIC): no yield test; "
         "a Mohr-Coulomb point below yield pays the trial stress through "

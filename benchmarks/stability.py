@@ -330,8 +330,8 @@ def collapse_run(interp, courant, auto=False, scheme="usf"):
 
     def go():
         peak = _run_to(sim, p["t_end"], None if auto else dt_ref, dt_ref)
-        y = np.array(sim.pos[1])
-        x = np.array(sim.pos[0])
+        y = np.array(sim.pos[:, 1])
+        x = np.array(sim.pos[:, 0])
         return {"height": float(y.max() / p["H"]), "runout": float(x.max() / p["W"]),
                 "peak": peak}
     rec = outcome(go)

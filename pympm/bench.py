@@ -145,12 +145,13 @@ def return_census(sim, material):
         shares of all points per region.
     """
     mat = MATERIALS[material]
-    F0, st0 = np.array(sim.F), np.array(sim.state)
+    # component rows (k, n) of the (n, k) views, for the 2 x 2 algebra below
+    F0, st0 = sim.F.T.copy(), sim.state.T.copy()
     sim.run(1, progress=False)
-    F1, st1, sig = np.array(sim.F), np.array(sim.state), np.array(sim.stress)
+    F1, st1, sig = sim.F.T.copy(), sim.state.T.copy(), sim.stress.T.copy()
     ret = (st1 != st0).any(axis=0)
     # undo the push-forward of this step: S = dJ dF^-1 sigma dF^-T with
-    # dF = F1 F0^-1 (2 x 2 algebra written out, rows of (4, n) arrays)
+    # dF = F1 F0^-1 (2 x 2 algebra written out)
     a, b, c, d = F0
     det0 = a * d - b * c
     m11, m12 = (F1[0] * d - F1[1] * c) / det0, (F1[1] * a - F1[0] * b) / det0

@@ -2,8 +2,8 @@
 
 Array layout: every particle dataset is (n, k), one row per particle and one
 column per component, k = 1 included (shape (n, 1)), as numpy and meshio
-expect.  The simulation's views are still (k, n); they are transposed on
-writing.
+expect; the simulation's views have the same layout (its scalar fields are
+(n,) views, written as (n, 1)).
 
 Layout of ``run.h5`` (one file per run):
 
@@ -101,14 +101,14 @@ def _particle_arrays(sim):
     """The datasets of one snapshot, name -> (n, k) array."""
     out = {}
     for name, view in sim.fields().items():
-        rows = view.T  # the views are (k, n)
+        rows = view.reshape(len(view), -1)  # (n,) scalar views as (n, 1)
         if name == "state":
             for i, label in enumerate(state_names(sim.materials, rows.shape[1])):
                 out[label] = rows[:, i:i + 1]
         else:
             out[name] = rows
     if any(hasattr(m, "e0") for m in sim.materials):
-        out["void_ratio"] = sim.void_ratio().T
+        out["void_ratio"] = sim.void_ratio()[:, None]
     return out
 
 
@@ -165,7 +165,7 @@ class RunWriter:
             x = g.create_group("xdmf")
             for fname, view in (("xyz", sim.pos), ("velocity", sim.vel)):
                 xyz = np.zeros((n, 3))
-                xyz[:, :2] = view.T
+                xyz[:, :2] = view
                 x.create_dataset(fname, data=xyz, **_GZIP)
             conn = f"/xdmf/polyvertex_{n}"
             if conn not in self.f:

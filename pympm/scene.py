@@ -181,15 +181,15 @@ class Scene:
             vol0 = np.concatenate([p.vol0 for p in ps])[order]
             rho = np.concatenate([np.full(len(b["particles"]), self.materials[b["material"]].rho)
                                   for b in self.bodies])[order]
-            sim.pos[...] = np.concatenate([p.pos for p in ps])[order].T
-            sim.vol0[0] = vol0
-            sim.half0[...] = np.concatenate([p.half0 for p in ps])[order].T
-            sim.mass[0] = rho * vol0
-            sim.vel[...] = cat("vel").T
-            sim.stress[...] = cat("stress").T
-            sim._field("material", writeable=True)[0] = np.concatenate(
+            sim.pos[...] = np.concatenate([p.pos for p in ps])[order]
+            sim.vol0[...] = vol0
+            sim.half0[...] = np.concatenate([p.half0 for p in ps])[order]
+            sim.mass[...] = rho * vol0
+            sim.vel[...] = cat("vel")
+            sim.stress[...] = cat("stress")
+            sim._field("material", writeable=True)[...] = np.concatenate(
                 [np.full(len(b["particles"]), b["material"], np.int32) for b in self.bodies])[order]
-            sim._field("body", writeable=True)[0] = np.concatenate(
+            sim._field("body", writeable=True)[...] = np.concatenate(
                 [np.full(len(b["particles"]), b["body"], np.int32) for b in self.bodies])[order]
         sim.check()
         return sim

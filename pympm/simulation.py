@@ -13,7 +13,7 @@ from .grid import Grid
 
 __all__ = ["Simulation"]
 
-# name -> (mpm_field, read-only in Python)
+# name -> (mpm_field, read-only in Python); SCALAR_FIELDS have shape (n,)
 FIELDS = {
     "pos": (lib.MPM_FIELD_POS, False),
     "vel": (lib.MPM_FIELD_VEL, False),
@@ -32,6 +32,7 @@ GRID_FIELDS = {
     "force": lib.MPM_GRID_FORCE,
     "fint": lib.MPM_GRID_FINT,
 }
+SCALAR_FIELDS = ("mass", "vol0", "material", "body")
 TYPESTR = {lib.MPM_DTYPE_F64: ("<f8", 8), lib.MPM_DTYPE_I32: ("<i4", 4)}
 PHASES = ("bin", "stencil", "p2g", "grid", "g2p", "other")
 
@@ -43,10 +44,14 @@ def _field_property(name, doc):
 class Simulation:
     """An allocated MPM simulation (built by :meth:`Scene.build`).
 
-    The particle fields are zero-copy numpy views of the C arrays, shaped
-    (ncomp, n): ``sim.pos[0]`` are the x coordinates and ``sim.pos.T`` gives
-    one row per particle.  Writing a view changes what C sees.  ``material``
-    and ``body`` are read-only.
+    The particle fields are zero-copy numpy views of the C arrays in
+    numpy's (n, k) convention, one row per particle: ``sim.pos[:, 0]`` are
+    the x coordinates, ``sim.pos[i]`` is particle i's position, and the
+    scalar fields (``mass``, ``vol0``, ``material``, ``body``) have shape
+    (n,).  The C storage is one array per component (struct of arrays), so
+    the views are strided: a component column is contiguous, a row is not.
+    Writing a view changes what C sees.  ``material`` and ``body`` are
+    read-only.
 
     Attributes
     ----------
@@ -169,19 +174,22 @@ class Simulation:
         _check(lib.mpm_sim_field(self._ctx, self._ptr, fid, ptr, ncomp, stride, dtype), self._ctx)
         typestr, size = TYPESTR[dtype[0]]
         readonly = ro if writeable is None else not writeable
-        return make_view(self, ptr[0], (ncomp[0], self.n), (stride[0] * size, size),
+        if name in SCALAR_FIELDS:
+            return make_view(self, ptr[0], (self.n,), (size,), typestr, readonly)
+        # component c of particle i is at ptr[c * stride + i]
+        return make_view(self, ptr[0], (self.n, ncomp[0]), (size, stride[0] * size),
                          typestr, readonly)
 
-    pos = _field_property("pos", "Positions (2, n) [m].")
-    vel = _field_property("vel", "Velocities (2, n) [m/s].")
-    mass = _field_property("mass", "Masses (1, n) [kg/m].")
-    vol0 = _field_property("vol0", "Initial areas (1, n) [m^2].")
-    half0 = _field_property("half0", "Initial domain half-sizes (2, n) [m].")
-    F = _field_property("F", "Deformation gradients (4, n): F11, F12, F21, F22 [-].")
-    stress = _field_property("stress", "Cauchy stress (4, n): xx, yy, zz, xy [Pa].")
-    state = _field_property("state", "Material state variables (n_state, n).")
-    material = _field_property("material", "Material ids (1, n), int32, read-only.")
-    body = _field_property("body", "Body ids (1, n), int32, read-only (see :meth:`set_body`).")
+    pos = _field_property("pos", "Positions (n, 2) [m].")
+    vel = _field_property("vel", "Velocities (n, 2) [m/s].")
+    mass = _field_property("mass", "Masses (n,) [kg/m].")
+    vol0 = _field_property("vol0", "Initial areas (n,) [m^2].")
+    half0 = _field_property("half0", "Initial domain half-sizes (n, 2) [m].")
+    F = _field_property("F", "Deformation gradients (n, 4): F11, F12, F21, F22 [-].")
+    stress = _field_property("stress", "Cauchy stress (n, 4): xx, yy, zz, xy [Pa].")
+    state = _field_property("state", "Material state variables (n, n_state).")
+    material = _field_property("material", "Material ids (n,), int32, read-only.")
+    body = _field_property("body", "Body ids (n,), int32, read-only (see :meth:`set_body`).")
 
     def fields(self):
         """All particle fields as a dict name -> view (see the properties)."""
@@ -199,7 +207,7 @@ class Simulation:
         contact the new body gets its own nodal field from the next step,
         after the existing bodies in the hierarchy unless the order names it."""
         body = as_count(body, "body", maximum=MAX_BODIES - 1)
-        view = self._field("body", writeable=True)[0]
+        view = self._field("body", writeable=True)
         try:
             view[index] = body
         except (IndexError, TypeError, ValueError, OverflowError) as exc:
@@ -226,7 +234,8 @@ class Simulation:
         _check(lib.mpm_sim_map(self._ctx, self._ptr), self._ctx)
 
     def grid_field(self, name, body=None):
-        """Nodal field of the last step or :meth:`map`, an array (ncomp, nyn, nxn).
+        """Nodal field of the last step or :meth:`map`: an array (nyn, nxn)
+        for "mass", (nyn, nxn, 2) for the vector fields (x, y last).
 
         ``name`` is "mass" [kg/m], "momentum" [kg/s], "force" or "fint" [N/m]
         ("fint" only from :meth:`map`, whole scene only).  ``body``: the
@@ -248,8 +257,9 @@ class Simulation:
                self._ctx)
         ncomp, stride, nxn, nyn, _pad = (int(v[0]) for v in vals)
         # the C core fills one scratch buffer per field: copy it
-        return np.array(make_view(self, ptr[0], (ncomp, nyn, nxn), (stride * 8, nxn * 8, 8),
-                                  "<f8", readonly=True))
+        view = make_view(self, ptr[0], (nyn, nxn, ncomp), (nxn * 8, 8, stride * 8), "<f8",
+                         readonly=True)
+        return np.array(view[..., 0] if name == "mass" else view)
 
     def grid_nodes(self):
         """Node coordinates of the grid fields, padding included.
@@ -349,13 +359,13 @@ class Simulation:
                 "momentum": np.array([e.momentum[0], e.momentum[1]]), "mass": e.mass}
 
     def void_ratio(self):
-        """Void ratio e = (1 + e0) det F - 1 of every particle [-], shape (1, n);
+        """Void ratio e = (1 + e0) det F - 1 of every particle [-], shape (n,);
         NaN for particles of materials without an initial void ratio e0
         (seed Section 3.2: the dilation cut-off compares it with e_max)."""
         F = self.F
-        J = F[0] * F[3] - F[1] * F[2]
+        J = F[:, 0] * F[:, 3] - F[:, 1] * F[:, 2]
         e0 = np.array([getattr(m, "e0", np.nan) for m in self._materials] or [np.nan])
-        return ((1.0 + e0[self.material[0]]) * J - 1.0)[None, :]
+        return (1.0 + e0[self.material]) * J - 1.0
 
     def timing(self):
         """Wall time per phase [s] since the last reset, plus counters."""

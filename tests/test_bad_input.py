@@ -42,10 +42,15 @@ def scene_dict(**run):
 
 
 def setter(field, comp, value, at=10):
-    """A run callback writing ``value`` into field[comp, 0] at step ``at``."""
+    """A run callback writing ``value`` into component ``comp`` of particle 0
+    at step ``at`` (the whole entry of a scalar field)."""
     def cb(sim, step, time):
         if step == at:
-            getattr(sim, field)[comp, 0] = value
+            view = getattr(sim, field)
+            if view.ndim == 1:
+                view[0] = value
+            else:
+                view[0, comp] = value
     return cb
 
 
@@ -116,7 +121,7 @@ def test_d4_mohr_coulomb_state_is_validated():
     with pytest.raises(pympm.NonFiniteError, match="state variable 0 = nan"):
         sim.run(20, every=10, callback=setter("state", 0, math.nan))
     sim = small_sim(material=mc)
-    sim.state[1, 2] = math.inf  # between runs: refused when the run starts
+    sim.state[2, 1] = math.inf  # between runs: refused when the run starts
     with pytest.raises(pympm.NonFiniteError, match="particle 2: state variable 1"):
         sim.run(1)
 
@@ -281,7 +286,7 @@ def test_bad_vol0_is_reported_as_vol0():
     ps = geometry.rectangle(0.4, 0.4, 0.6, 0.6, h=0.1)
     sc.add_particles(ps, pympm.Elastic(1e6, 0.3, 1000))
     sim = sc.build()
-    sim.vol0[0, 1] = -1.0  # the mass is still positive: vol0 is named
+    sim.vol0[1] = -1.0  # the mass is still positive: vol0 is named
     with pytest.raises(pympm.InvalidInputError, match="particle 1: vol0"):
         sim.check()
 

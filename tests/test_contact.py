@@ -46,8 +46,8 @@ def test_per_body_fields_sum_to_total_and_momentum():
     sim.run(40)  # touching and pressing
     st = sim.contact_stats()
     assert st["bodies"] == [0, 1] and st["interface_nodes"] > 0 and st["corrected_nodes"] > 0
-    total = sim.grid_field("mass")[0].copy()
-    parts = sim.grid_field("mass", body=0)[0].copy() + sim.grid_field("mass", body=1)[0]
+    total = sim.grid_field("mass")
+    parts = sim.grid_field("mass", body=0) + sim.grid_field("mass", body=1)
     np.testing.assert_allclose(parts, total, rtol=0, atol=1e-12 * total.max())
     assert np.isclose(total.sum(), sim.mass.sum(), rtol=1e-12)
     e = sim.energy()
@@ -58,9 +58,9 @@ def test_blocks_rebound_and_separate():
     """Head-on blocks two cells apart: with contact they bounce apart and,
     once separated, no node needs a correction."""
     sim = two_blocks(pympm.Contact(), gap_cells=2)
-    b = sim.body[0] == 0
+    b = sim.body == 0
     sim.run(600)
-    assert sim.vel[0][b].mean() < 0.0 < sim.vel[0][~b].mean()
+    assert sim.vel[:, 0][b].mean() < 0.0 < sim.vel[:, 0][~b].mean()
     sim.run(100)
     assert sim.contact_stats()["corrected_nodes"] == 0
 
@@ -86,7 +86,7 @@ def test_wall_friction_decelerates_at_mu_g():
     sc.add_particles(rectangle(0.5, 0.0, 1.0, 0.2, h, 2), mat, velocity=(v0, 0.0))
     sim = sc.build()
     sim.run(int(0.3 / sim.solver["dt"]))
-    v = sim.vel[0].mean()
+    v = sim.vel[:, 0].mean()
     exact = v0 - mu * g * sim.time
     assert abs(v - exact) < 0.03 * v0, (v, exact)
     with pytest.raises(pympm.InvalidInputError, match="friction"):
@@ -100,10 +100,10 @@ def test_body_added_during_a_run():
     sim.set_body(slice(None), 0)
     sim.run(20)
     assert sim.contact_stats()["bodies"] == [0]
-    right = sim.pos[0] > 2.0
+    right = sim.pos[:, 0] > 2.0
     sim.set_body(right, 5)
     sim.run(20)
     assert sim.contact_stats()["bodies"] == [0, 5]
-    assert np.array_equal(np.unique(sim.body[0]), [0, 5])
+    assert np.array_equal(np.unique(sim.body), [0, 5])
     with pytest.raises(pympm.InvalidInputError, match="body"):
         sim.set_body(right, 99)

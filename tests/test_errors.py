@@ -112,14 +112,14 @@ def test_non_finite_stress():
 
 
 def test_non_finite_stress_in_run(sim):
-    sim.stress[0, 5] = np.inf
+    sim.stress[5, 0] = np.inf
     with pytest.raises(pympm.NonFiniteError) as ei:
         sim.run(5)
     assert ei.value.particle == 5
 
 
 def test_inverted_jacobian(sim):
-    sim.F[0, 2] = -1.0
+    sim.F[2, 0] = -1.0
     with pytest.raises(pympm.JacobianError) as ei:
         sim.check()
     assert ei.value.particle == 2
@@ -145,7 +145,7 @@ def test_unstable_run():
     # about twice the Courant limit h / c: the energy grows from step to step
     sim = block_scene(dt=6e-3, gravity=(0, 0), bc={}, nx=40, ny=40,
                       box=(1.6, 1.6, 2.4, 2.4)).build()
-    sim.vel[0] = np.random.default_rng(0).normal(size=sim.n) * 1e-3
+    sim.vel[:, 0] = np.random.default_rng(0).normal(size=sim.n) * 1e-3
     with pytest.raises(pympm.UnstableError) as ei:
         sim.run(200, every=1, max_energy_growth=2.0)
     assert ei.value.code == lib.MPM_EUNSTABLE and ei.value.step is not None

@@ -543,7 +543,7 @@ def apply_calls(sim, seq):
             def cb(s, step, time):
                 s.pos.sum()
                 if field is not None:
-                    getattr(s, field)[0, 0] = value
+                    getattr(s, field).reshape(s.n, -1)[0, 0] = value
                 return False
             sim.run(kw["steps"], every=kw["every"], callback=cb, progress=False)
 

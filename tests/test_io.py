@@ -33,8 +33,8 @@ def test_run_file_layout(sim, tmp_path):
         assert "state" not in g["particles"]  # n_state = 0
     snaps = pio.read(path)
     assert [s["step"] for s in snaps] == [0, 10, 20, 30]
-    np.testing.assert_array_equal(snaps[-1]["pos"], sim.pos.T)  # views (k, n), files (n, k)
-    np.testing.assert_array_equal(snaps[-1]["stress"], sim.stress.T)
+    np.testing.assert_array_equal(snaps[-1]["pos"], sim.pos)  # views and files are (n, k)
+    np.testing.assert_array_equal(snaps[-1]["stress"], sim.stress)
     assert snaps[0]["material"].dtype == np.int32
 
 
@@ -91,7 +91,7 @@ def test_xdmf_well_formed(sim, tmp_path):
                 dims = tuple(int(d) for d in item.get("Dimensions").split())
                 assert f[dpath].shape == dims
         xyz = f["step/000020/xdmf/xyz"][()]
-        np.testing.assert_array_equal(xyz[:, :2], sim.pos.T)
+        np.testing.assert_array_equal(xyz[:, :2], sim.pos)
         assert np.all(xyz[:, 2] == 0.0)
 
 

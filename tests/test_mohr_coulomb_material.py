@@ -8,8 +8,8 @@ import pympm
 
 
 def principal(stress):
-    """Ascending principal stresses of the plane-strain field (4, n)."""
-    s = stress.T
+    """Ascending principal stresses of the plane-strain field (n, 4)."""
+    s = stress
     S = np.zeros((len(s), 3, 3))
     S[:, 0, 0], S[:, 1, 1], S[:, 2, 2] = s[:, 0], s[:, 1], s[:, 2]
     S[:, 0, 1] = S[:, 1, 0] = s[:, 3]
@@ -36,10 +36,10 @@ def test_sand_column_collapses_on_the_yield_surface():
     # O(dt |L|) relative (measured at most 6e-6 here; dt |L| < 2e-3).
     assert np.all(f <= 1e-4 * (np.abs(ev).max(axis=1) + 1.0))
     # a cohesionless column 1.5 m high on a 1 m base cannot stand: it spreads
-    assert sim.pos[0].min() < 2.4 and sim.pos[0].max() > 3.6
-    assert sim.state.shape[0] == 3 and sim.state[0].max() > 0.0
-    assert np.all(sim.state[2] == 0.0)  # no cut-off without e_max
-    assert np.all(sim.state[0] >= 0.0)
+    assert sim.pos[:, 0].min() < 2.4 and sim.pos[:, 0].max() > 3.6
+    assert sim.state.shape[1] == 3 and sim.state[:, 0].max() > 0.0
+    assert np.all(sim.state[:, 2] == 0.0)  # no cut-off without e_max
+    assert np.all(sim.state[:, 0] >= 0.0)
 
 
 def test_strong_clay_stays_elastic():

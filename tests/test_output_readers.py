@@ -34,13 +34,14 @@ def run(tmp_path_factory):
 
 
 def expected(sim):
-    """The point arrays the files must hold, from the simulation's (k, n) views."""
+    """The point arrays the files must hold, from the simulation's views
+    (the files keep a column per component, (n, 1) for a scalar)."""
     vel = np.zeros((sim.n, 3))
-    vel[:, :2] = sim.vel.T
-    out = {"velocity": vel, "stress": sim.stress.T, "F": sim.F.T, "mass": sim.mass.T,
-           "material": sim.material.T, "void_ratio": sim.void_ratio().T}
+    vel[:, :2] = sim.vel
+    out = {"velocity": vel, "stress": sim.stress, "F": sim.F, "mass": sim.mass[:, None],
+           "material": sim.material[:, None], "void_ratio": sim.void_ratio()[:, None]}
     for i, name in enumerate(("plastic_strain", "plastic_volumetric_strain", "dilation_cutoff")):
-        out[name] = sim.state[i][:, None]
+        out[name] = sim.state[:, i:i + 1]
     return out
 
 
@@ -77,7 +78,7 @@ def test_export_vtu_last_and_any_step(run, tmp_path):
     sim, path = run
     pio.export(path, tmp_path / "last.vtu")
     m = meshio.read(tmp_path / "last.vtu")
-    check_points(m.points, m.cells, sim.pos.T)
+    check_points(m.points, m.cells, sim.pos)
     check_data(m.point_data, sim)
     pio.export(path, tmp_path / "s50.vtk", step=50)
     first = pio.read(path)[1]

@@ -57,11 +57,11 @@ def test_handle_sets_the_plate_velocity():
     sim = pressed()
     plate = sim.add_velocity_region(PLATE, vy=-0.01)
     sim.run(5)
-    top = sim.pos[1] > TOP - 0.05
-    v0 = sim.vel[1][top].mean()
+    top = sim.pos[:, 1] > TOP - 0.05
+    v0 = sim.vel[:, 1][top].mean()
     plate.set(vy=0.0)
     sim.run(30)
-    assert v0 < 0 and abs(sim.vel[1][top].mean()) < abs(v0)
+    assert v0 < 0 and abs(sim.vel[:, 1][top].mean()) < abs(v0)
 
 
 def test_handle_checks():

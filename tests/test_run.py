@@ -19,7 +19,7 @@ def test_callback_every(sim):
 
 def test_callback_sees_live_state(sim):
     ys = []
-    sim.run(30, every=10, callback=lambda s, step, t: ys.append(s.pos[1].mean()))
+    sim.run(30, every=10, callback=lambda s, step, t: ys.append(s.pos[:, 1].mean()))
     assert ys[0] > ys[1] > ys[2]  # falling under gravity
 
 

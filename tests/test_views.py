@@ -9,17 +9,27 @@ from pympm import geometry
 from pympm_testutil import block_scene
 
 F64 = ["pos", "vel", "mass", "vol0", "half0", "F", "stress", "state"]
-NCOMP = {"pos": 2, "vel": 2, "mass": 1, "vol0": 1, "half0": 2, "F": 4, "stress": 4,
-         "state": 0, "material": 1, "body": 1}
+# numpy's (n, k): k components per particle; None marks the (n,) scalar fields
+NCOMP = {"pos": 2, "vel": 2, "mass": None, "vol0": None, "half0": 2, "F": 4, "stress": 4,
+         "state": 0, "material": None, "body": None}
 
 
 def test_shapes_and_dtypes(sim):
     for name, nc in NCOMP.items():
         v = getattr(sim, name)
-        assert v.shape == (nc, sim.n), name
+        assert v.shape == ((sim.n,) if nc is None else (sim.n, nc)), name
         assert v.dtype == (np.int32 if name in ("material", "body") else np.float64)
-    assert sim.pos.T.shape == (sim.n, 2)
-    assert not sim.pos.T.flags.owndata
+        assert not v.flags.owndata, name
+
+
+def test_views_are_strided_struct_of_arrays(sim):
+    """One C array per component: a column is contiguous, a row strided."""
+    pos = sim.pos
+    assert pos.strides[0] == 8 and pos.strides[1] >= 8 * sim.n
+    assert pos[:, 0].flags.c_contiguous and not pos.flags.c_contiguous
+    pos[3] = (0.55, 0.45)  # one particle's row, written through to C
+    np.testing.assert_array_equal(sim.pos[3], (0.55, 0.45))
+    assert sim.snapshot()["pos"][3].tolist() == [0.55, 0.45]
 
 
 def test_initial_fields(sim):
@@ -27,16 +37,16 @@ def test_initial_fields(sim):
     np.testing.assert_allclose(sim.vol0, (h / ppc) ** 2)
     np.testing.assert_allclose(sim.half0, h / (2 * ppc))
     np.testing.assert_allclose(sim.mass, 1000.0 * (h / ppc) ** 2)
-    np.testing.assert_array_equal(sim.F[[0, 3]], 1.0)
-    np.testing.assert_array_equal(sim.F[[1, 2]], 0.0)
+    np.testing.assert_array_equal(sim.F[:, [0, 3]], 1.0)
+    np.testing.assert_array_equal(sim.F[:, [1, 2]], 0.0)
     assert np.all(sim.material == 0) and np.all(sim.body == 0)
 
 
 def test_views_are_zero_copy(sim):
     a, b = sim.vel, sim.vel
     assert np.shares_memory(a, b)
-    a[0, :] = 2.5
-    assert np.all(sim.vel[0] == 2.5)
+    a[:, 0] = 2.5
+    assert np.all(sim.vel[:, 0] == 2.5)
     e = sim.energy()  # C reads the written velocity
     np.testing.assert_allclose(e["momentum"][0], 2.5 * sim.mass.sum())
     np.testing.assert_allclose(e["kinetic"], 0.5 * sim.mass.sum() * 2.5 ** 2)
@@ -44,9 +54,9 @@ def test_views_are_zero_copy(sim):
 
 def test_c_writes_are_visible(sim):
     pos = sim.pos
-    y0 = pos[1].copy()
+    y0 = pos[:, 1].copy()
     sim.run(20)
-    assert not np.array_equal(pos[1], y0)  # same memory, updated by C
+    assert not np.array_equal(pos[:, 1], y0)  # same memory, updated by C
     assert sim.step == 20
 
 
@@ -57,7 +67,7 @@ def test_view_keeps_simulation_alive():
     del sim
     gc.collect()
     np.testing.assert_array_equal(pos, expected)
-    assert pos.shape == (2, n)
+    assert pos.shape == (n, 2)
     pos[0, 0] += 1.0  # still writable memory
 
 
@@ -66,7 +76,7 @@ def test_read_only_fields(sim):
         v = getattr(sim, name)
         assert not v.flags.writeable
         with pytest.raises(ValueError):
-            v[0, 0] = 1
+            v[0] = 1
         with pytest.raises(ValueError):
             v.flags.writeable = True
     for name in F64:
@@ -77,16 +87,16 @@ def test_grid_fields(sim):
     sim.map()
     m = sim.grid_field("mass")
     x, y = sim.grid_nodes()
-    assert m.shape == (1, len(y), len(x))
+    assert m.shape == (len(y), len(x))
     np.testing.assert_allclose(m.sum(), sim.mass.sum(), rtol=1e-12)
     for name in ("momentum", "force", "fint"):
-        assert sim.grid_field(name).shape == (2, len(y), len(x))
+        assert sim.grid_field(name).shape == (len(y), len(x), 2)
     # box nodes lie on the grid lines
     g = sim.grid
     assert np.any(np.isclose(x, g.origin[0])) and np.any(np.isclose(x, g.extent[1]))
     # centre of mass from the grid equals that of the particles (linear reproduction)
-    X = np.broadcast_to(x[None, :], m[0].shape)
-    np.testing.assert_allclose((m[0] * X).sum() / m.sum(), (sim.mass[0] * sim.pos[0]).sum()
+    X = np.broadcast_to(x[None, :], m.shape)
+    np.testing.assert_allclose((m * X).sum() / m.sum(), (sim.mass * sim.pos[:, 0]).sum()
                                / sim.mass.sum(), rtol=1e-10)
     with pytest.raises(pympm.InvalidInputError, match="velocity"):
         sim.grid_field("velocity")
@@ -114,7 +124,7 @@ def test_grid_field_stays_valid():
 
 def test_snapshot_is_a_copy(sim):
     snap = sim.snapshot()
-    sim.vel[0] = 1.0
+    sim.vel[:, 0] = 1.0
     assert np.all(snap["vel"] == 0.0)
     assert snap["step"] == 0 and snap["time"] == 0.0
     assert set(NCOMP) <= set(snap)
@@ -122,9 +132,9 @@ def test_snapshot_is_a_copy(sim):
 
 def test_state_field():
     sim = block_scene(n_state=3).build()
-    assert sim.state.shape == (3, sim.n)
-    sim.state[2] = 7.0
-    assert np.all(sim.snapshot()["state"][2] == 7.0)
+    assert sim.state.shape == (sim.n, 3)
+    sim.state[:, 2] = 7.0
+    assert np.all(sim.snapshot()["state"][:, 2] == 7.0)
 
 
 def test_solver_roundtrip(sim):
@@ -164,11 +174,11 @@ def test_bodies_materials_and_callables():
     assert scene.add_material(soft) == 0 and sid == 1
     sim = scene.build()
     assert sim.n == b.stop and a == slice(0, 16)
-    np.testing.assert_array_equal(sim.material[0, a], 0)
-    np.testing.assert_array_equal(sim.material[0, b], 1)
-    np.testing.assert_array_equal(sim.body[0, b], 4)
-    np.testing.assert_allclose(sim.vel[0, a], sim.pos[1, a])
-    np.testing.assert_allclose(sim.vel[1, a], -sim.pos[0, a])
-    np.testing.assert_allclose(sim.stress[:, b].T, [[-1e3, -2e3, -1.5e3, 0.0]] * (b.stop - b.start))
-    np.testing.assert_allclose(sim.mass[0, b], 2000.0 * 0.05 ** 2)
+    np.testing.assert_array_equal(sim.material[a], 0)
+    np.testing.assert_array_equal(sim.material[b], 1)
+    np.testing.assert_array_equal(sim.body[b], 4)
+    np.testing.assert_allclose(sim.vel[a, 0], sim.pos[a, 1])
+    np.testing.assert_allclose(sim.vel[a, 1], -sim.pos[a, 0])
+    np.testing.assert_allclose(sim.stress[b], [[-1e3, -2e3, -1.5e3, 0.0]] * (b.stop - b.start))
+    np.testing.assert_allclose(sim.mass[b], 2000.0 * 0.05 ** 2)
     assert [m.E for m in sim.materials] == [1e5, 1e7]

@@ -29,8 +29,8 @@ def _column(interp, wall, steps):
     sim = scene.build()
     low = []
     sim.run(steps, every=100,
-            callback=lambda s, step, t: low.append((s.pos[0].min(), s.pos[1].min(),
-                                                    1.2 - s.pos[0].max())))
+            callback=lambda s, step, t: low.append((s.pos[:, 0].min(), s.pos[:, 1].min(),
+                                                    1.2 - s.pos[:, 0].max())))
     return sim, np.array(low)
 
 
@@ -40,7 +40,7 @@ def test_no_point_leaves_through_a_slip_wall(interp):
     assert sim.step == 10_000
     assert low.min() >= 0.0, f"{interp}: a centre at {low.min():.3e} m, past the wall"
     # the column did collapse: points spread along the floor, away from the wall
-    assert sim.pos[0].max() > 0.3, f"{interp}: runout {sim.pos[0].max():.3f} m"
+    assert sim.pos[:, 0].max() > 0.3, f"{interp}: runout {sim.pos[:, 0].max():.3f} m"
 
 
 @pytest.mark.parametrize("wall", ["fixed", "friction"])

@@ -546,7 +546,7 @@ def plot_configuration(ax, pos, material, stripes=None, size=None, surface=None,
     Parameters
     ----------
     ax : matplotlib Axes
-    pos : (n, 2) or (2, n) array
+    pos : (n, 2) array
         Positions [m].
     material : (n,) int
         CLAY (0, light) or SAND (1, dark).
@@ -559,8 +559,8 @@ def plot_configuration(ax, pos, material, stripes=None, size=None, surface=None,
         labelled as a reconstruction).
     """
     pos = np.asarray(pos, dtype=float)
-    if pos.ndim == 2 and pos.shape[0] == 2 and pos.shape[1] != 2:
-        pos = pos.T
+    if pos.ndim != 2 or pos.shape[1] != 2:
+        raise ValueError(f"pos: expected positions (n, 2), got shape {pos.shape}")
     material = np.asarray(material).reshape(-1)
     st = np.zeros(len(material), dtype=int) if stripes is None else np.asarray(stripes).reshape(-1)
     colours = np.empty(len(material), dtype=object)

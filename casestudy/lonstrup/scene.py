@@ -226,7 +226,7 @@ def build(p=None, elastic=False, section=None, pos=None, stress=None, F=None, gr
         F = np.asarray(F, dtype=float)
         if F.shape != (len(ps), 4):
             raise ValueError(f"F: expected shape {(len(ps), 4)}, got {F.shape}")
-        sim.F[...] = F.T
+        sim.F[...] = F
         sim.check()
     return Built(p, sec, scene, sim, pos0, mat, ps.vol0.copy())
 
@@ -310,8 +310,8 @@ def initial_stress(p=None, elastic=True, section=None):
     wall = _time.perf_counter() - w0
     sim.set_solver(pic=p.pic, damping=0.0, gravity=(0.0, -p.g))
     e = sim.energy()
-    return Settled(b, np.array(sim.pos).T.copy(), np.array(sim.stress).T.copy(),
-                   np.array(sim.F).T.copy(), done, n_ramp,
+    return Settled(b, np.array(sim.pos), np.array(sim.stress),
+                   np.array(sim.F), done, n_ramp,
                    settled, e["kinetic"] / e["strain"] if e["strain"] > 0 else float("inf"),
                    e, wall, failure, {"t": np.array(T), "kinetic": np.array(K),
                                       "strain": np.array(U)})
@@ -443,15 +443,15 @@ def stability(settled, T=2.0, damping=0.0, every=25):
         sim.run(int(round(T / p.dt)), every=every, callback=sample)
     except pympm.MpmError as exc:
         failure = f"{type(exc).__name__}: {exc}"
-    d = np.hypot(*(np.array(sim.pos) - settled.pos.T))
-    eps = np.array(sim.state)[0]
+    d = np.linalg.norm(sim.pos - settled.pos, axis=1)
+    eps = np.array(sim.state[:, 0])
     clay = b.material == geo.CLAY
     return {"disp_max": float(d.max()), "disp_p99": float(np.percentile(d, 99)),
             "disp_max_clay": float(d[clay].max()) if clay.any() else 0.0,
             "disp_max_sand": float(d[~clay].max()),
             "plastic_frac_clay": float(np.mean(eps[clay] > 1e-3)) if clay.any() else 0.0,
             "plastic_frac_sand": float(np.mean(eps[~clay] > 1e-3)),
-            "t": np.array(T_), "kinetic": np.array(K_), "pos": np.array(sim.pos).T.copy(),
+            "t": np.array(T_), "kinetic": np.array(K_), "pos": np.array(sim.pos),
             "eps_p": eps.copy(), "material": b.material, "wall": _time.perf_counter() - w0,
             "failure": failure}
 

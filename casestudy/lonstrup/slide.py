@@ -202,10 +202,10 @@ def build(settled, p=None, clay_density=None):
 
 
 def _snap(sim):
-    return {"pos": np.array(sim.pos).T.copy(), "vel": np.array(sim.vel).T.copy(),
-            "body": np.array(sim.body[0]).copy(), "eps_p": np.array(sim.state[0]).copy(),
-            "cut": np.array(sim.state[2]).copy(), "e": sim.void_ratio()[0].copy(),
-            "stress": np.array(sim.stress).T.copy(), "time": sim.time}
+    return {"pos": np.array(sim.pos), "vel": np.array(sim.vel),
+            "body": np.array(sim.body).copy(), "eps_p": np.array(sim.state[:, 0]).copy(),
+            "cut": np.array(sim.state[:, 2]).copy(), "e": sim.void_ratio(),
+            "stress": np.array(sim.stress), "time": sim.time}
 
 
 def run(settled, p=None, clay_density=None, t_end=None, output=None, keep=None, stop=True):
@@ -238,9 +238,9 @@ def run(settled, p=None, clay_density=None, t_end=None, output=None, keep=None, 
     dt = p.scene.dt
     b = build(settled, p, clay_density)
     sim = b.sim
-    mass0 = np.array(sim.mass[0]).copy()
-    F0 = settled.F.T
-    J0 = F0[0] * F0[3] - F0[1] * F0[2]
+    mass0 = np.array(sim.mass).copy()
+    F0 = settled.F
+    J0 = F0[:, 0] * F0[:, 3] - F0[:, 1] * F0[:, 2]
     clay = b.material == geo.CLAY
     pos0 = settled.pos
     n_steps = int(round(t_end / dt))
@@ -267,21 +267,21 @@ def run(settled, p=None, clay_density=None, t_end=None, output=None, keep=None, 
 
     def sample(s, step, t):
         e = s.energy()
-        d = np.hypot(*(s.pos - pos0.T))
+        d = np.linalg.norm(s.pos - pos0, axis=1)
         H["t"].append(t)
         H["kinetic"].append(e["kinetic"])
         H["strain"].append(e["strain"])
         H["gravity"].append(e["gravity"])
         H["disp_max"].append(float(d.max()))
         H["disp_clay"].append(float(d[clay].max()) if clay.any() else 0.0)
-        H["n_bodies"].append(len(np.unique(s.body[0])))
-        H["n_cut"].append(int((s.state[2] > 0).sum()))
-        xc = np.asarray(s.pos)[:, clay].copy()
-        H["clay_front"].append(float(np.percentile(xc[0], 1)) if clay.any() else float("nan"))
+        H["n_bodies"].append(len(np.unique(s.body)))
+        H["n_cut"].append(int((s.state[:, 2] > 0).sum()))
+        xc = s.pos[clay]
+        H["clay_front"].append(float(np.percentile(xc[:, 0], 1)) if clay.any() else float("nan"))
         back.append(xc)
         if len(back) > lag:
             u = (xc - back.pop(0)) / (lag * every * dt)      # mean velocity over the window
-            ks = 0.5 * float(np.sum(mclay * (u[0] ** 2 + u[1] ** 2)))
+            ks = 0.5 * float(np.sum(mclay * (u[:, 0] ** 2 + u[:, 1] ** 2)))
         else:
             ks = float("nan")
         H["slide_kinetic"].append(ks)
@@ -461,10 +461,10 @@ def final_state(r):
     s = r.snaps[t]
     sim = r.built.sim
     F = np.array(sim.F)
-    J = F[0] * F[3] - F[1] * F[2]
-    vol0 = np.array(sim.vol0[0])
+    J = F[:, 0] * F[:, 3] - F[:, 1] * F[:, 2]
+    vol0 = np.array(sim.vol0)
     return {"time": t, "pos": s["pos"], "vol": vol0 * J, "vol0": vol0,
-            "mass": np.array(sim.mass[0]), "material": r.built.material, "snap": s}
+            "mass": np.array(sim.mass), "material": r.built.material, "snap": s}
 
 
 def evaluate(r, tol=0.5):

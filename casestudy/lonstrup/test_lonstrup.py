@@ -162,7 +162,7 @@ def test_scene_builds_and_steps():
     b = S.build()
     sim = b.sim
     assert sim.n == 10956
-    body = np.asarray(sim.body[0])
+    body = np.asarray(sim.body)
     assert set(np.unique(body)) == {0, 1}
     assert np.all(body[b.material == geo.CLAY] == 0)
     assert sim.solver["dt"] == 0.002
@@ -180,7 +180,7 @@ def test_clay_density_sets_clay_mass_only():
     b0 = S.build(S.coarse())
     b1 = S.build(replace(S.coarse(), clay_density=2200.0))
     clay = b0.material == geo.CLAY
-    m0, m1 = np.asarray(b0.sim.mass[0]), np.asarray(b1.sim.mass[0])
+    m0, m1 = np.asarray(b0.sim.mass), np.asarray(b1.sim.mass)
     np.testing.assert_allclose(m1[clay] / m0[clay], 2200.0 / 1900.0)
     np.testing.assert_allclose(m1[~clay], m0[~clay])
 

@@ -88,11 +88,11 @@ class Result:
 
 # ------------------------------------------------------------------ closed form
 def exact(t, x0, params):
-    """Positions (2, n) [m] and velocity (2,) [m/s] of the discrete update at t [s]."""
+    """Positions (n, 2) [m] and velocity (2,) [m/s] of the discrete update at t [s]."""
     p = params
     v0 = np.asarray(p.v0, dtype=float)
     a = np.array([0.0, -p.g])
-    return x0 + (v0 * t + 0.5 * a * t * (t + p.dt))[:, None], v0 + a * t
+    return x0 + (v0 * t + 0.5 * a * t * (t + p.dt)), v0 + a * t
 
 
 # ------------------------------------------------------------------ run
@@ -117,10 +117,10 @@ def run(params=None):
         x0 = np.array(sim.pos)
         sim.run(p.steps)
         xe, ve = exact(sim.time, x0, p)
-        disp = np.hypot(*(xe[:, 0] - x0[:, 0]))
+        disp = np.hypot(*(xe[0] - x0[0]))
         res.errors[interp] = {
-            "pos": float(np.max(np.hypot(*(np.asarray(sim.pos) - xe))) / disp),
-            "vel": float(np.max(np.hypot(*(np.asarray(sim.vel) - ve[:, None]))) / (p.g * sim.time)),
+            "pos": float(np.max(np.linalg.norm(sim.pos - xe, axis=1)) / disp),
+            "vel": float(np.max(np.linalg.norm(sim.vel - ve, axis=1)) / (p.g * sim.time)),
         }
     res.seconds = time.perf_counter() - t0
     return res

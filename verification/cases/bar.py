@@ -171,8 +171,8 @@ def run(params=None):
     import time as _time
     p = params or Params()
     sim = setup(p).build()
-    X = np.array(sim.pos[0])
-    V = np.array(sim.vol0[0])
+    X = np.array(sim.pos[:, 0])
+    V = np.array(sim.vol0)
     ref = np.sqrt(np.sum(V * exact(X, 0.0, p)["v"] ** 2))
     T = period(p)
     n_samp = max(1, int(round(p.samples * p.periods)))
@@ -181,14 +181,14 @@ def run(params=None):
     wall0 = _time.perf_counter()
     for t in t_s:
         sim.run_until(t)
-        v = sim.vel[0]
+        v = sim.vel[:, 0]
         errs.append(np.sqrt(np.sum(V * (v - exact(X, sim.time, p)["v"]) ** 2)) / ref)
         e = sim.energy()
         ens.append(e["kinetic"] + e["strain"])
         ts.append(sim.time)
     wall = _time.perf_counter() - wall0
     return Result(p, np.array(ts), np.array(errs), np.array(ens), energy_exact(p), X,
-                  np.array(sim.vel[0]), np.array(sim.pos[0]) - X, np.array(sim.stress[0]),
+                  np.array(sim.vel[:, 0]), np.array(sim.pos[:, 0]) - X, np.array(sim.stress[:, 0]),
                   sim.step, wall)
 
 

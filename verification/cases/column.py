@@ -113,8 +113,8 @@ class Result:
     params: Params
     Y: np.ndarray               # initial particle heights [m]
     X: np.ndarray               # initial particle x [m]
-    pos: np.ndarray             # settled positions (2, n) [m]
-    stress: np.ndarray          # settled stress (4, n) [Pa]
+    pos: np.ndarray             # settled positions (n, 2) [m]
+    stress: np.ndarray          # settled stress (n, 4) [Pa]
     vol0: np.ndarray            # particle areas [m^2]
     steps: int                  # steps taken to settle
     settled: bool               # kinetic < settle_tol * strain reached
@@ -216,12 +216,12 @@ def run(params=None):
     import warnings
     p = params or Params()
     sim = setup(p).build()
-    X, Y = np.array(sim.pos[0]), np.array(sim.pos[1])
+    X, Y = np.array(sim.pos[:, 0]), np.array(sim.pos[:, 1])
     vmax = [0.0]
 
     def track(s, step, t):
         v = s.vel
-        vmax[0] = max(vmax[0], float(np.sqrt(np.max(v[0] ** 2 + v[1] ** 2))))
+        vmax[0] = max(vmax[0], float(np.sqrt(np.max(v[:, 0] ** 2 + v[:, 1] ** 2))))
         return False
 
     old = sim.solver["damping"]
@@ -240,7 +240,7 @@ def run(params=None):
     sim.set_solver(damping=old)
     e = sim.energy()
     settled = not failure and e["kinetic"] < p.settle_tol * e["strain"]
-    return Result(p, Y, X, np.array(sim.pos), np.array(sim.stress), np.array(sim.vol0[0]),
+    return Result(p, Y, X, np.array(sim.pos), np.array(sim.stress), np.array(sim.vol0),
                   steps, settled, vmax[0], e, wall, failure)
 
 
@@ -263,7 +263,7 @@ def error(result, base_skip=None):
         base_skip = p.width * cell_size(p) if p.config == "light" else 0.0
     m = result.Y >= base_skip
     ex = exact(result.Y[m], p)
-    return _rel(result.vol0[m], result.stress[1][m], ex["syy"])
+    return _rel(result.vol0[m], result.stress[m, 1], ex["syy"])
 
 
 def check(result):
@@ -276,8 +276,8 @@ def check(result):
 def lateral_error(result):
     """Relative L2 errors of sigma_xx and sigma_zz against K0 sigma_yy_exact (confined) [-]."""
     ex = exact(result.Y, result.params)
-    return {"sxx": _rel(result.vol0, result.stress[0], ex["sxx"]),
-            "szz": _rel(result.vol0, result.stress[2], ex["szz"])}
+    return {"sxx": _rel(result.vol0, result.stress[:, 0], ex["sxx"]),
+            "szz": _rel(result.vol0, result.stress[:, 2], ex["szz"])}
 
 
 def settlement(result):
@@ -288,7 +288,7 @@ def settlement(result):
     exact)."""
     p = result.params
     top = result.Y > result.Y.max() - 1e-9 * p.H
-    uy = result.pos[1][top] - result.Y[top]
+    uy = result.pos[top, 1] - result.Y[top]
     yt = result.Y[top][0]
     ex = exact(np.array([yt, p.H]), p)["uy"]
     return float(-np.mean(uy) * ex[1] / ex[0]), settlement_exact(p)

@@ -130,20 +130,20 @@ def run(p=None):
     n_each = int(round(p.t_end / p.samples / dt))
     for _ in range(p.samples):
         sim.run(n_each)
-        body, x = sim.body[0], sim.pos[0]
+        body, x = sim.body, sim.pos[:, 0]
         under = (x > a + 0.3) & (x < b - 0.3)
         loose = under & (body != 0)
-        dense = under & (body == 0) & (sim.pos[1] > p.height / 2)
+        dense = under & (body == 0) & (sim.pos[:, 1] > p.height / 2)
         out["t"].append(sim.time)
         out["bodies"].append(sim.contact_stats()["bodies"])
-        out["n_cut"].append(int((sim.state[2] > 0).sum()))
-        out["v_loose"].append(sim.vel[0][loose].mean() if loose.any() else np.nan)
-        out["v_dense"].append(sim.vel[0][dense].mean())
-        out["v_max"].append(np.hypot(sim.vel[0], sim.vel[1]).max())
-    cut = sim.state[2] > 0
-    consistent = bool(np.all(sim.body[0][cut] != 0) and np.all(sim.body[0][~cut] == 0))
-    final = {"pos": np.array(sim.pos), "body": np.array(sim.body[0]),
-             "e": sim.void_ratio()[0], "eq_p": np.array(sim.state[0])}
+        out["n_cut"].append(int((sim.state[:, 2] > 0).sum()))
+        out["v_loose"].append(sim.vel[:, 0][loose].mean() if loose.any() else np.nan)
+        out["v_dense"].append(sim.vel[:, 0][dense].mean())
+        out["v_max"].append(np.hypot(sim.vel[:, 0], sim.vel[:, 1]).max())
+    cut = sim.state[:, 2] > 0
+    consistent = bool(np.all(sim.body[cut] != 0) and np.all(sim.body[~cut] == 0))
+    final = {"pos": np.array(sim.pos), "body": np.array(sim.body),
+             "e": sim.void_ratio(), "eq_p": np.array(sim.state[:, 0])}
     return Result(p, np.array(out["t"]), out["bodies"], np.array(out["n_cut"]),
                   np.array(out["v_loose"]), np.array(out["v_dense"]), np.array(out["v_max"]), consistent, final,
                   time.perf_counter() - t0)
@@ -222,8 +222,8 @@ def run_element(p=None):
     rows = []
     for _ in range(p.steps):
         sim.drive(L, 1)
-        F = sim.F[:, 0]
-        rows.append((F[0] * F[3] - F[1] * F[2], sim.state[1, 0], sim.state[0, 0], sim.state[2, 0]))
+        F = sim.F[0]
+        rows.append((F[0] * F[3] - F[1] * F[2], sim.state[0, 1], sim.state[0, 0], sim.state[0, 2]))
     rows = np.array(rows)
     t = p.dt * np.arange(1, p.steps + 1)
     # F22 = prod (1 + dt eps_dot) and F11 = 1, so J = (1 + dt eps_dot)^k

@@ -141,7 +141,7 @@ class Result:
     shared: np.ndarray              # nodes reached by both disks' stencils (geometric) [-]
     n: int = 0                      # particles [-]
     msv0: float = 0.0               # sum m_p |v_p(0)| [kg/(m s)]
-    snapshots: dict = field(default_factory=dict)  # time -> (pos (2, n), body (n,))
+    snapshots: dict = field(default_factory=dict)  # time -> (pos (n, 2), body (n,))
     failure: str = ""               # error message if the run stopped early
     wall: float = 0.0               # wall time of the run [s]
 
@@ -181,7 +181,7 @@ def support(p):
 
 
 def shared_nodes(pos, body, p):
-    """Grid nodes reached by particles of both disks, from positions (2, n).
+    """Grid nodes reached by particles of both disks, from positions (n, 2).
 
     A node is reached by a particle when it lies strictly within
     ``support(p)`` of it in both directions (the shape function is then
@@ -191,7 +191,7 @@ def shared_nodes(pos, body, p):
     nn = int(round(1.0 / h)) + 1
     reached = []
     for b in (0, 1):
-        x, y = pos[0][body == b], pos[1][body == b]
+        x, y = pos[body == b].T
         mask = np.zeros((nn, nn), bool)
         i0 = np.floor((x - s) / h).astype(int) + 1
         j0 = np.floor((y - s) / h).astype(int) + 1
@@ -237,7 +237,7 @@ def overlap_time(p):
     grid node (their body fields overlap) [s]: where velocity-based contact
     is first detected."""
     sim = setup(replace(p, contact=False))
-    pos0, body = np.array(sim.pos), np.array(sim.body[0])
+    pos0, body = np.array(sim.pos), np.array(sim.body)
     vel = np.array(sim.vel)
     t_c = rigid_contact_time(p)
     for k in range(int(t_c / p.dt) + 2):
@@ -252,11 +252,11 @@ def run(params=None):
     p = params or Params()
     t0 = time.perf_counter()
     sim = setup(p)
-    body = np.array(sim.body[0])
-    m = np.array(sim.mass).ravel()
+    body = np.array(sim.body)
+    m = np.array(sim.mass)
     in1, in2 = body == 0, body == 1
     m1, m2 = m[in1].sum(), m[in2].sum()
-    msv0 = float(np.sum(m * np.hypot(*sim.vel)))
+    msv0 = float(np.sum(m * np.linalg.norm(sim.vel, axis=1)))
     hist = {k: [] for k in ("t", "kinetic", "strain", "momentum", "centre1", "centre2",
                             "vel1", "vel2", "corrected", "interface", "shared")}
     snaps, want = {}, sorted(p.snapshots)
@@ -268,10 +268,10 @@ def run(params=None):
         hist["kinetic"].append(e["kinetic"])
         hist["strain"].append(e["strain"])
         hist["momentum"].append(e["momentum"])
-        hist["centre1"].append(pos[:, in1] @ m[in1] / m1)
-        hist["centre2"].append(pos[:, in2] @ m[in2] / m2)
-        hist["vel1"].append(vel[:, in1] @ m[in1] / m1)
-        hist["vel2"].append(vel[:, in2] @ m[in2] / m2)
+        hist["centre1"].append(m[in1] @ pos[in1] / m1)
+        hist["centre2"].append(m[in2] @ pos[in2] / m2)
+        hist["vel1"].append(m[in1] @ vel[in1] / m1)
+        hist["vel2"].append(m[in2] @ vel[in2] / m2)
         st = s.contact_stats() if p.contact else {"corrected_nodes": 0, "interface_nodes": 0}
         hist["corrected"].append(st["corrected_nodes"])
         hist["interface"].append(st["interface_nodes"])

@@ -135,14 +135,14 @@ def force_body(params, interp, stretch, offset):
                            np.full((n, 2), h / 4))
     scene.add_particles(ps, pympm.Elastic(p.E, p.nu, p.rho), stress=(p.sigma, 0.0, 0.0, 0.0))
     sim = scene.build()
-    sim.F[0] = stretch
+    sim.F[:, 0] = stretch
     sim.map()
     f = np.asarray(sim.grid_field("fint"))
     gx, gy = sim.grid_nodes()
     ix = (gx - 1.5 * h >= x_left - 1e-12) & (gx + 1.5 * h <= x_right + 1e-12)
     iy = (gy - 1.5 * h >= y_low - 1e-12) & (gy + 1.5 * h <= y_low + p.cells_y * h + 1e-12)
-    fi = f[:, iy][:, :, ix]
-    return float(np.max(np.hypot(fi[0], fi[1])) / (p.sigma * h))
+    fi = f[iy][:, ix]
+    return float(np.max(np.hypot(fi[..., 0], fi[..., 1])) / (p.sigma * h))
 
 
 def force_sweep(params, interp, stretch):
@@ -232,7 +232,7 @@ def driver_stress(params, dt, steps):
     A = A_matrix(params)
     for k in range(steps):
         sim.drive(A @ np.linalg.inv(np.eye(2) + A * (k * dt)), 1)
-    return np.array(sim.stress)[:, 0]
+    return np.array(sim.stress[0])
 
 
 def run_b(params, interp, steps=None, rate=None):
@@ -256,25 +256,27 @@ def run_b(params, interp, steps=None, rate=None):
     sim.run(steps)
     t = sim.time
     margin = cp * t + MARGIN_CELLS * h
-    d_edge = np.minimum.reduce([X[0] - x0, x0 + L - X[0], X[1] - x0, x0 + L - X[1]])
+    x, y = X.T
+    d_edge = np.minimum.reduce([x - x0, x0 + L - x, y - x0, x0 + L - y])
     inner = d_edge > margin
     se = exact(t, p)
     sig = np.asarray(sim.stress)
-    fro = lambda s: np.sqrt(s[0] ** 2 + s[1] ** 2 + s[2] ** 2 + 2 * s[3] ** 2)  # noqa: E731
-    d = sig - se[:, None]
+    fro = lambda s: np.sqrt(s[..., 0] ** 2 + s[..., 1] ** 2 + s[..., 2] ** 2  # noqa: E731
+                            + 2 * s[..., 3] ** 2)
+    d = sig - se
     rel = fro(d) / fro(se)
     A_norm = np.linalg.norm(0.5 * (A + A.T))
     eps_max = A_norm * t
     sd = driver_stress(p, dt, steps)
-    rel_drv = fro(sig - sd[:, None]) / fro(se)
+    rel_drv = fro(sig - sd) / fro(se)
     Fe = np.eye(2) + A * t
-    dF = np.asarray(sim.F) - Fe.reshape(4, 1)
+    dF = np.asarray(sim.F) - Fe.ravel()
     return {"rel_inner": float(rel[inner].max()) if inner.any() else np.inf,
             "rel_all": float(rel.max()),
             "rel_driver": float(rel_drv[inner].max()) if inner.any() else np.inf,
             "rel_driver_closed": float(fro(sd - se) / fro(se)), "n_inner": int(inner.sum()), "n": sim.n,
             "eps": float(eps_max), "t": t, "dt": dt, "margin": margin,
-            "F_err_inner": float(np.abs(dF[:, inner]).max()) if inner.any() else np.inf,
+            "F_err_inner": float(np.abs(dF[inner]).max()) if inner.any() else np.inf,
             "X": X, "rel": rel, "inner": inner, "stress": sig, "exact": se}
 
 

@@ -173,11 +173,11 @@ def run(p=None):
                                   p.slab[1] + p.block[1], p.h, p.ppc), mat, body=1)
     sim = scene.build()
     t0 = time.perf_counter()
-    blk = sim.body[0] == 1
-    x_start = sim.pos[0][blk].mean()
+    blk = sim.body == 1
+    x_start = sim.pos[:, 0][blk].mean()
     _settle_and_release(sim, p, _contact(p, p.mu))
-    x0 = sim.pos[0][blk].mean()
-    t, s, n_run = follow(sim, p, dt, lambda: sim.pos[0][blk].mean())
+    x0 = sim.pos[:, 0][blk].mean()
+    t, s, n_run = follow(sim, p, dt, lambda: sim.pos[:, 0][blk].mean())
     return Result(p, t, s, exact(p.theta, p.mu, t), exact(p.theta, 0.0, t), sim.n,
                   n_run, time.perf_counter() - t0, x0 - x_start)
 
@@ -324,14 +324,14 @@ def run_stack(p=None):
     sim = scene.build()
     _settle_and_release(sim, p, pympm.Contact(pairs={(0, 1): p.mu01, (1, 2): p.mu12,
                                                       (0, 2): p.mu01}))
-    b1, b2 = sim.body[0] == 1, sim.body[0] == 2
-    x1, x2 = sim.pos[0][b1].mean(), sim.pos[0][b2].mean()
+    b1, b2 = sim.body == 1, sim.body == 2
+    x1, x2 = sim.pos[:, 0][b1].mean(), sim.pos[:, 0][b2].mean()
     sim.run(int(round(p.t_end / dt)))
     m1 = p.middle[0] * p.middle[1] * p.rho
     m2 = p.top[0] * p.top[1] * p.rho
     a = stack_exact(p.theta, p.mu01, p.mu12, m1, m2)
     t = sim.time
-    return StackResult(p, sim.pos[0][b1].mean() - x1, sim.pos[0][b2].mean() - x2, a,
+    return StackResult(p, sim.pos[:, 0][b1].mean() - x1, sim.pos[:, 0][b2].mean() - x2, a,
                        (0.5 * a[0] * t * t, 0.5 * a[1] * t * t), t)
 
 

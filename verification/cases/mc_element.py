@@ -190,14 +190,14 @@ def build(params, name):
 
 
 def _new_history(sim):
-    return {"stress": [np.array(sim.stress[:, 0])], "F": [np.array(sim.F[:, 0])],
-            "state": [np.array(sim.state[:, 0])], "L": [], "trials": []}
+    return {"stress": [np.array(sim.stress[0])], "F": [np.array(sim.F[0])],
+            "state": [np.array(sim.state[0])], "L": [], "trials": []}
 
 
 def _record(h, sim, L, trials=1):
-    h["stress"].append(np.array(sim.stress[:, 0]))
-    h["F"].append(np.array(sim.F[:, 0]))
-    h["state"].append(np.array(sim.state[:, 0]))
+    h["stress"].append(np.array(sim.stress[0]))
+    h["F"].append(np.array(sim.F[0]))
+    h["state"].append(np.array(sim.state[0]))
     h["L"].append(np.array(L, dtype=float).reshape(4))
     h["trials"].append(trials)
 

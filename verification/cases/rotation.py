@@ -128,14 +128,15 @@ def run(params=None):
     sig0 = initial_stresses(p)
     sim = build_driver(p, sig0)
     L = np.array([[0.0, -p.omega], [p.omega, 0.0]])
-    done, steps, S, Fs = 0, [0], [np.array(sim.stress)], [np.array(sim.F)]
+    # component rows (4, n), the layout of the closed forms below
+    done, steps, S, Fs = 0, [0], [sim.stress.T.copy()], [sim.F.T.copy()]
     while done < p.steps:
         k = min(p.record_every, p.steps - done)
         sim.drive(L, k)
         done += k
         steps.append(done)
-        S.append(np.array(sim.stress))
-        Fs.append(np.array(sim.F))
+        S.append(sim.stress.T.copy())
+        Fs.append(sim.F.T.copy())
     steps = np.array(steps)
     return Result(p, steps * math.atan(p.omega * p.dt), steps, np.array(S), np.array(Fs),
                   sig0, time.perf_counter() - t0)
@@ -273,20 +274,20 @@ def run_disk(dp=None):
     scene.add_particles(ps, mat, velocity=lambda x: np.column_stack([-w * (x[:, 1] - c),
                                                                      w * (x[:, 0] - c)]))
     sim = scene.build()
-    r0 = np.hypot(sim.pos[0] - c, sim.pos[1] - c)
+    r0 = np.hypot(sim.pos[:, 0] - c, sim.pos[:, 1] - c)
     centre = r0 < 0.3 * dp.radius
     steps = int(round(dp.revolutions * 2 * math.pi / w / dt))
     hist = {"t": [], "p_centre": [], "smax": [], "kinetic": [], "r_outer": [], "detF": []}
 
     def record(s, *_):
-        sig = s.stress
+        sig = s.stress.T  # component rows
         hist["t"].append(s.time)
         hist["p_centre"].append(float(np.mean(0.5 * (sig[0] + sig[1])[centre])))
         hist["smax"].append(float(np.max(np.abs(sig[[0, 1, 3]]))))
         hist["kinetic"].append(s.energy()["kinetic"])
-        r = np.hypot(s.pos[0] - c, s.pos[1] - c)
+        r = np.hypot(s.pos[:, 0] - c, s.pos[:, 1] - c)
         hist["r_outer"].append(float(np.mean(r[r0 > dp.radius - dp.h])))
-        F = s.F
+        F = s.F.T
         hist["detF"].append(float(np.mean(F[0] * F[3] - F[1] * F[2])))
         return False
 

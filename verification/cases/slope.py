@@ -136,9 +136,9 @@ TOL = 1.0
 @dataclass
 class SlopeRun:
     beta: float                 # slope angle [deg]
-    pos0: np.ndarray            # settled (elastic) positions (2, n) [m]
-    pos: np.ndarray             # final positions (2, n) [m]
-    ref: np.ndarray             # initial lattice positions, before gravity (2, n) [m]
+    pos0: np.ndarray            # settled (elastic) positions (n, 2) [m]
+    pos: np.ndarray             # final positions (n, 2) [m]
+    ref: np.ndarray             # initial lattice positions, before gravity (n, 2) [m]
     eps_p: np.ndarray           # accumulated equivalent plastic strain (state 0) [-]
     ev_p: np.ndarray            # plastic volumetric strain (state 1) [-]
     t: np.ndarray               # sample times [s]
@@ -153,12 +153,12 @@ class SlopeRun:
     @property
     def disp(self):
         """Displacement magnitude of each particle from its settled position [m]."""
-        return np.hypot(*(self.pos - self.pos0))
+        return np.linalg.norm(self.pos - self.pos0, axis=1)
 
     @property
     def elastic_disp(self):
         """Largest displacement under gravity in the elastic stage [m]."""
-        return float(np.max(np.hypot(*(self.pos0 - self.ref))))
+        return float(np.max(np.linalg.norm(self.pos0 - self.ref, axis=1)))
 
 
 @dataclass
@@ -223,10 +223,10 @@ def run_one(p, beta, h5path=None):
     strain0 = el.energy()["strain"]
     pos0 = np.array(el.pos)
     # Sand: settled positions and stresses (areas and half-sizes of the lattice).
-    settled = ParticleSet(pos0.T, ps.vol0, ps.half0)
+    settled = ParticleSet(pos0, ps.vol0, ps.half0)
     sc = pympm.Scene(_grid(p, L), interp=p.interp, dt=time_step(p), gravity=(0.0, -p.g),
                      damping=p.damping, pic=p.pic, threads=p.threads)
-    sc.add_particles(settled, sand(p), stress=np.array(el.stress).T)
+    sc.add_particles(settled, sand(p), stress=np.array(el.stress))
     sim = sc.build()
     dt = time_step(p)
     every = max(1, int(round(p.every / dt)))
@@ -235,7 +235,7 @@ def run_one(p, beta, h5path=None):
     def sample(s, step, t):
         T.append(t)
         K.append(s.energy()["kinetic"])
-        U.append(float(np.max(np.hypot(*(np.asarray(s.pos) - pos0)))))
+        U.append(float(np.max(np.linalg.norm(s.pos - pos0, axis=1))))
         return False
 
     failure = ""
@@ -246,7 +246,7 @@ def run_one(p, beta, h5path=None):
         failure = f"{type(exc).__name__}: {exc}"
     wall = _time.perf_counter() - w0
     st = np.array(sim.state)
-    return SlopeRun(beta, pos0, np.array(sim.pos), ref, st[0].copy(), st[1].copy(),
+    return SlopeRun(beta, pos0, np.array(sim.pos), ref, st[:, 0].copy(), st[:, 1].copy(),
                     np.array(T), np.array(K), np.array(U), strain0, nset, sim.step, wall,
                     failure)
 
@@ -282,7 +282,7 @@ def surface(pos, p):
 
     Returns x (column centres) and y [m]."""
     d = p.h / p.ppc
-    x, y = pos
+    x, y = pos.T
     k = np.floor(x / d).astype(int)
     ks = np.unique(k)
     top = np.array([y[k == j].max() for j in ks])

@@ -229,10 +229,10 @@ def run(p=None):
               detect=p.detect)
     sim, dt = build(p, pympm.Contact(friction=settle_mu, **kw))
     tdir = frame(p.alpha)[0]
-    blk = sim.body[0] == 1
+    blk = sim.body == 1
 
     def along():
-        return float(tdir @ sim.pos[:, blk].mean(axis=1))
+        return float(tdir @ sim.pos[blk].mean(axis=0))
 
     t0 = time.perf_counter()
     s_start = along()

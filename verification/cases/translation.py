@@ -86,9 +86,9 @@ class Result:
 
 
 def exact(t, x0, params):
-    """Exact positions (2, n) [m] and velocity (2,) [m/s] at time t [s]."""
+    """Exact positions (n, 2) [m] and velocity (2,) [m/s] at time t [s]."""
     v0 = np.asarray(params.v0, dtype=float)
-    return x0 + v0[:, None] * t, v0
+    return x0 + v0 * t, v0
 
 
 def build(params, interp, scheme, mass_tol=None):
@@ -118,8 +118,8 @@ def run_one(params, interp, scheme, mass_tol=None, steps=None):
     xe, ve = exact(sim.time, x0, p)
     v0 = np.asarray(p.v0, dtype=float)
     disp = np.linalg.norm(v0) * sim.time
-    dpos = np.max(np.hypot(*(np.asarray(sim.pos) - xe)))
-    dvel = np.max(np.hypot(*(np.asarray(sim.vel) - ve[:, None])))
+    dpos = np.max(np.linalg.norm(sim.pos - xe, axis=1))
+    dvel = np.max(np.linalg.norm(sim.vel - ve, axis=1))
     sig_scale = p.E * np.linalg.norm(v0) * p.dt / p.h
     with np.errstate(invalid="ignore"):
         return {"pos": float(dpos / disp), "vel": float(dvel / np.linalg.norm(v0)),

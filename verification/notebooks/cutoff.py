@@ -52,9 +52,9 @@ print(f"error measure {case.error(r):.3f} (< {case.TOL} passes)")
 
 fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
 pos, body, e = r.final["pos"], r.final["body"], r.final["e"]
-axs[0].scatter(pos[0], pos[1], c=np.where(body == 0, "0.3", "orange"), s=4)
+axs[0].scatter(pos[:, 0], pos[:, 1], c=np.where(body == 0, "0.3", "orange"), s=4)
 axs[0].set_title("body: dense sand (grey), the new continuum (orange)")
-sc = axs[1].scatter(pos[0], pos[1], c=e, s=4, cmap="viridis")
+sc = axs[1].scatter(pos[:, 0], pos[:, 1], c=e, s=4, cmap="viridis")
 plt.colorbar(sc, ax=axs[1], label="void ratio e")
 for ax in axs:
     ax.set_aspect("equal")

@@ -153,7 +153,7 @@ for i, name in enumerate(names):
     for j, ts in enumerate(times):
         ax = axs[i, j]
         pos, body = runs[name].snapshots[ts]
-        ax.scatter(pos[0], pos[1], c=np.where(body == 0, "tab:blue", "tab:orange"), s=2)
+        ax.scatter(pos[:, 0], pos[:, 1], c=np.where(body == 0, "tab:blue", "tab:orange"), s=2)
         ax.set_xlim(0, 1)
         ax.set_ylim(0, 1)
         ax.set_aspect("equal")

@@ -118,7 +118,7 @@ bm = case.run_b(params, "mpm")
 X = bm["X"]
 x0 = 4 * params.b_h
 Lb = params.b_cells * params.b_h
-d_edge = np.minimum.reduce([X[0] - x0, x0 + Lb - X[0], X[1] - x0, x0 + Lb - X[1]]) / params.b_h
+d_edge = np.minimum.reduce([X[:, 0] - x0, x0 + Lb - X[:, 0], X[:, 1] - x0, x0 + Lb - X[:, 1]]) / params.b_h
 fig, axs = plt.subplots(1, 2, figsize=(10, 3.8))
 ax = axs[0]
 ax.semilogy(d_edge, bm["rel"], ".", ms=2)

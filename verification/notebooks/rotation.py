@@ -155,8 +155,8 @@ ax.legend(fontsize=7)
 ax = axs[1]
 c = disk["centre_xy"]
 sp = disk["final_stress"]
-sc = ax.scatter(disk["final_pos"][0] - c[0], disk["final_pos"][1] - c[1],
-                c=0.5 * (sp[0] + sp[1]) / rw2, s=4, cmap="coolwarm", vmin=-2, vmax=2)
+sc = ax.scatter(disk["final_pos"][:, 0] - c[0], disk["final_pos"][:, 1] - c[1],
+                c=0.5 * (sp[:, 0] + sp[:, 1]) / rw2, s=4, cmap="coolwarm", vmin=-2, vmax=2)
 fig.colorbar(sc, ax=ax, label="mean in-plane stress / (rho w^2 R^2)")
 ax.set_aspect("equal")
 ax.set_title("final state")

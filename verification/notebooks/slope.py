@@ -45,7 +45,7 @@ for col, r in enumerate((rs, rf)):
     for row, (pos, title) in enumerate(((r.pos0, "settled (elastic)"), (r.pos, f"after {PF.T:g} s"))):
         ax = axes[row, col]
         ep = r.eps_p if row else np.zeros_like(r.eps_p)
-        sc = ax.scatter(pos[0], pos[1], c=np.log10(np.maximum(ep, 1e-4)), s=1.5,
+        sc = ax.scatter(pos[:, 0], pos[:, 1], c=np.log10(np.maximum(ep, 1e-4)), s=1.5,
                         cmap="viridis", vmin=-3, vmax=0.5)
         ax.set_aspect("equal")
         ax.set_title(f"beta = {r.beta:g} deg, {title}")
