@@ -95,8 +95,11 @@ $(NOOMP)/.stamp: $(PKG_DEPS) $(STAMP) | gsl
 	@touch $@
 
 # ------------------------------------------------------------------ tests
+# pytest-xdist: one worker per core (PYTEST_WORKERS); a worker that runs
+# out of tests takes queued ones from the other (worksteal).
+PYTEST_WORKERS ?= auto
 test: setup lib py ctest
-	$(VPY) -m pytest -q -m "not slow" $(TESTDIRS)
+	$(VPY) -m pytest -q -n $(PYTEST_WORKERS) --dist worksteal -m "not slow" $(TESTDIRS)
 	$(MAKE) --no-print-directory wheel-check
 
 # The package as a user gets it: `pip wheel .` (portable build), installed
@@ -172,7 +175,7 @@ $(ASAN_SITE)/.stamp: $(PKG_DEPS) $(STAMP) | gsl
 
 # ------------------------------------------------------------------ fuzzing
 # tests/test_fuzz.py (part of `make test`, a few hundred examples, fixed
-# seed) with the hypothesis profile "fuzz": 21 000 examples in all, still
+# seed) with the hypothesis profile "fuzz": 25 500 examples in all, still
 # derandomized so that a failure is reproduced by the same command.
 fuzz: setup py
 	@start=$$(date +%s); \

@@ -38,9 +38,9 @@ import pympm
 from pympm import cli, geometry
 
 PROFILE = os.environ.get("PYMPM_FUZZ", "ci")
-#: examples per test: ci, fuzz (3 x 7 000 with fuzz, plus test_constructors,
+#: examples per test: ci, fuzz (3 x 8 500 with fuzz, plus test_constructors,
 #: which runs out of distinct values first); PYMPM_FUZZ_EXAMPLES overrides
-EXAMPLES = int(os.environ.get("PYMPM_FUZZ_EXAMPLES", {"ci": 60, "fuzz": 7000}[PROFILE]))
+EXAMPLES = int(os.environ.get("PYMPM_FUZZ_EXAMPLES", {"ci": 60, "fuzz": 8500}[PROFILE]))
 HANG_S = 120.0
 TALLY_ONLY = PROFILE == "fuzz"
 _COMMON = dict(derandomize=True, deadline=None, database=None, print_blob=True,
