@@ -7,17 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Home node of (x, y): the lower-left node of its cell, padded indices.
- * Returns 0, or 1 if the cell is outside the box. */
-MPM_INLINE int home_node(const mpm_grid *g, double x, double y, int64_t *hx, int64_t *hy)
-{
-    const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
-    if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
-    *hx = (int64_t)cx + MPM_PAD;
-    *hy = (int64_t)cy + MPM_PAD;
-    return 0;
-}
-
 /* List particle p in the tile of its home node (hx, hy). */
 static inline void list_in(int32_t *pt, int64_t n, int64_t p, int64_t hx, int64_t hy)
 {
@@ -37,7 +26,7 @@ MPM_INLINE int bin_stencil(mpm_sim *s, int64_t p, int *moved, int r[4])
     const int64_t n = P->n;
     const double x = P->pos[p], y = P->pos[n + p];
     int64_t hx, hy;
-    if (home_node(g, x, y, &hx, &hy)) return 1;
+    if (mpm_home_node(g, x, y, &hx, &hy)) return 1;
     /* still within `slack` cells of the tile it is listed in? */
     int32_t *restrict pt = s->ptile;
     const int64_t x0 = (int64_t)pt[p] * MPM_TILE, y0 = (int64_t)pt[n + p] * MPM_TILE;
@@ -79,7 +68,7 @@ static void list_exactly(mpm_sim *s)
 #pragma omp parallel for schedule(static) num_threads(s->nthreads)
     for (int64_t p = 0; p < n; p++) {
         int64_t hx = 0, hy = 0;
-        home_node(g, pos[p], pos[n + p], &hx, &hy);
+        mpm_home_node(g, pos[p], pos[n + p], &hx, &hy);
         list_in(pt, n, p, hx, hy);
     }
 }

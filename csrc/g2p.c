@@ -1,7 +1,7 @@
 /* Grid to particle: velocity and position update (seed Eq. 30 in its
  * dimensionally correct form) and the velocity gradient for the
  * constitutive update (transfer.h). */
-#include "transfer.h"
+#include "fbar.h"
 
 /* Reduction of the per-thread results of a particle pass. */
 typedef struct {
@@ -73,21 +73,23 @@ MPM_HOT mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
     return all.fault;
 }
 
-MPM_INLINE void stress_k(mpm_sim *s, int64_t p, mpm_fault *fault, const int W, const int K)
+MPM_INLINE void stress_k(mpm_sim *s, int64_t p, const double *restrict Lb, mpm_fault *fault,
+                         const int W, const int K)
 {
     double L[4];
-    mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, L, W, K);
+    mpm_stress_L(s, p, Lb, mpm_field_of(s, p)->v, 2, L, W, K);
     const int st = mpm_constitutive(s, p, L, NULL);
     if (st != MPM_OK) mpm_fault_merge(fault, (mpm_fault){p, st});
 }
 
 MPM_HOT mpm_fault mpm_g2p_stress(mpm_sim *s)
 {
+    const double *Lb = s->solver.fbar ? s->fb.L : NULL; /* F-bar: mpm_fbar_average's L */
     mpm_fault fault = {-1, MPM_OK};
 #pragma omp parallel num_threads(s->nthreads)
     {
         mpm_fault mine = {-1, MPM_OK};
-        MPM_SWITCH_STENCIL(s, MPM_PARTICLE_LOOP, s, stress_k, &mine);
+        MPM_SWITCH_STENCIL(s, MPM_PARTICLE_LOOP, s, stress_k, Lb, &mine);
 #pragma omp critical(mpm_fault_g2p)
         mpm_fault_merge(&fault, mine);
     }

@@ -51,6 +51,7 @@ void mpm_nodal_release(mpm_nodal *nf)
     free(nf->prev);
     free(nf->vreg_part);
     free(nf->vreg_tmask);
+    free(nf->fbar);
     memset(nf, 0, sizeof *nf);
 }
 

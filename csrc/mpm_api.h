@@ -130,6 +130,8 @@ typedef struct {
                          * dt = min(dt_max, courant h / max_p (c_p + |v_p|)), c_p the
                          * P-wave speed of particle p at its current density, dt_max
                          * the `dt` given here; 0 = the fixed dt */
+    int fbar;           /* 1: F-bar, the volumetric part of each particle's deformation
+                         * increment averaged over its cell (csrc/fbar.c); 0 = off */
 } mpm_solver_spec;
 
 /* Called every `every` steps from mpm_sim_run; return 0 to go on, anything

@@ -103,6 +103,10 @@ typedef struct {
      * allocated with the first region. */
     double *vreg_part;
     unsigned char *vreg_tmask;
+    /* F-bar (fbar.c): 4 per node for the cell whose lower-left node it is:
+     * sum V_p dJ_p, sum V_p over the field's particles in the cell, and the
+     * stamp of the pass that summed them; NULL until F-bar first runs. */
+    double *fbar;
 } mpm_nodal;
 
 typedef struct {
@@ -132,6 +136,18 @@ static inline void mpm_tile_range(const mpm_grid *g, int64_t t, int64_t *i0, int
     *i1 = *i0 + MPM_TILE < g->nxn ? *i0 + MPM_TILE : g->nxn;
     *j1 = *j0 + MPM_TILE < g->nyn ? *j0 + MPM_TILE : g->nyn;
 }
+/* Home node of (x, y): the lower-left node of its cell, padded indices.
+ * Returns 0, or 1 if the cell is outside the box. */
+MPM_INLINE int mpm_home_node(const mpm_grid *g, double x, double y, int64_t *hx,
+                             int64_t *hy)
+{
+    const double cx = floor((x - g->ox) * g->inv_h), cy = floor((y - g->oy) * g->inv_h);
+    if (!(cx >= 0.0 && cx < (double)g->nx && cy >= 0.0 && cy < (double)g->ny)) return 1;
+    *hx = (int64_t)cx + MPM_PAD;
+    *hy = (int64_t)cy + MPM_PAD;
+    return 0;
+}
+
 /* Frictional walls (bcmask bits 2-5, MPM_BC_FRICTION sides): a unilateral
  * Coulomb contact with the fixed wall, in the velocity form of the body
  * contact (contact.c).  A node moving into the wall at normal speed vn > 0
@@ -307,6 +323,15 @@ typedef struct {
     int code;
 } mpm_fault;
 
+/* F-bar work arrays (fbar.c), allocated by the first step that uses it. */
+typedef struct {
+    double *L;       /* 4 per particle, component-major (stride n): the velocity gradient
+                      * of the stress update, made F-bar by mpm_fbar_average */
+    double *dJ;      /* per particle: det(I + dt L) of the gathered L */
+    int32_t *cell;   /* per particle: lower-left node of its home cell (padded index) */
+    double stamp;    /* averaging passes so far: cell sums of another stamp are stale */
+} mpm_fbar;
+
 struct mpm_sim {
     mpm_grid g;
     mpm_particles p;
@@ -359,6 +384,7 @@ struct mpm_sim {
     mpm_vregion vreg[MPM_MAX_VREGIONS];
     int n_vreg;
     mpm_contact ct;           /* multi-body contact (contact.c) */
+    mpm_fbar fb;              /* F-bar (solver.fbar; fbar.c) */
 };
 
 /* The field particle p scatters to and gathers from. */

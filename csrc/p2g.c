@@ -1,6 +1,6 @@
 /* Particle to grid: mass, momentum and forces (seed Eqs. 14, 28).  All
  * scatters run in the coloured tile order of transfer.h. */
-#include "transfer.h"
+#include "fbar.h"
 
 /* f_i += -V_p sigma_p . dN_ip + m_p b N_ip, V_p = det(F) V0 (seed Eq. 14);
  * f holds (fx, fy) pairs per node (NULL: the force of p's field). */
@@ -100,14 +100,14 @@ MPM_HOT void mpm_p2g_internal_force(mpm_sim *s)
     }
 }
 
-/* USF: velocity gradient from the nodal velocities, constitutive update,
+/* USF: velocity gradient from the nodal velocities (or F-bar's), constitutive update,
  * then the forces of the new stress, for a batch of particles of one tile
  * (perm[q0 .. q1)), one step at a time.  Each loop runs over independent
  * particles; the update, kept apart from the gather and the scatter, is
  * ready to be vectorised across particles (on its own the split measured
  * within noise: docs/MEASUREMENTS.md). */
 MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
-                      mpm_fault *fault, const int W, const int K)
+                      const double *restrict Lb, mpm_fault *fault, const int W, const int K)
 {
     double L[4][MPM_BATCH], J[MPM_BATCH];
     const int64_t *restrict perm = s->perm;
@@ -115,7 +115,7 @@ MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
     for (int i = 0; i < nq; i++) {
         const int64_t p = perm[q0 + i];
         double l[4];
-        mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, l, W, K);
+        mpm_stress_L(s, p, Lb, mpm_field_of(s, p)->v, 2, l, W, K);
         for (int c = 0; c < 4; c++) L[c][i] = l[c];
     }
     /* consecutive particles of one elastic material (the stable tile sort
@@ -146,11 +146,12 @@ MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
 MPM_HOT mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s)
 {
     const double bx = s->solver.gravity[0], by = s->solver.gravity[1];
+    const double *Lb = s->solver.fbar ? s->fb.L : NULL; /* F-bar: mpm_fbar_average's L */
     mpm_fault fault = {-1, MPM_OK};
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
         mpm_fault mine = {-1, MPM_OK};
-        MPM_SWITCH_STENCIL(s, MPM_COLOURED_BATCH, s, usf_k, bx, by, &mine);
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_BATCH, s, usf_k, bx, by, Lb, &mine);
 #pragma omp critical(mpm_fault_usf)
         mpm_fault_merge(&fault, mine);
     }

@@ -1,6 +1,6 @@
 /* The simulation object: grid, particles, materials, solver settings and
  * per-step work arrays; validation and energies. */
-#include "transfer.h"
+#include "fbar.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -25,6 +25,8 @@ static mpm_status solver_check(mpm_ctx *ctx, const mpm_solver_spec *v)
               "threads = %d must lie in 0..1024 (0: OpenMP default)", v->threads);
     MPM_CHECK(ctx, isfinite(v->courant) && v->courant >= 0.0 && v->courant <= 2.0, MPM_EINVAL,
               "courant = %g must lie in [0, 2] (0: fixed dt)", v->courant);
+    MPM_CHECK(ctx, v->fbar == 0 || v->fbar == 1, MPM_EINVAL,
+              "fbar = %d must be 0 (off) or 1 (on)", v->fbar);
     return MPM_OK;
 }
 
@@ -84,6 +86,7 @@ void mpm_sim_free(mpm_sim *s)
     free(s->cprefix[0]);
     free(s->ptiles_all);
     mpm_contact_release(s);
+    mpm_fbar_release(s);
     free(s);
 }
 

@@ -2,7 +2,7 @@
  * phases, each one line, and the run loop.  Binning and stencils are in
  * binning.c, the transfers in p2g.c and g2p.c, the grid phases in grid.c,
  * contact in contact.c, velocity regions in velocity_bc.c. */
-#include "transfer.h"
+#include "fbar.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -88,11 +88,14 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
 {
     MPM_TRY(step_size(ctx, s));
     MPM_TRY(mpm_step_prepare(ctx, s));
+    if (s->solver.fbar) MPM_TRY(mpm_fbar_prepare(ctx, s)); /* home cells at the start */
+    const int fbar = s->solver.fbar;
     double t = mpm_wtime();
     switch (s->solver.scheme) {
     case MPM_USF:
         PHASE(MPM_PH_P2G, mpm_p2g_mass_momentum(s, 0));      /* m_i, pi_i (Eq. 28) */
         PHASE(MPM_PH_GRID, nodal_velocity(s));                /* v_i, contact */
+        if (fbar) PHASE(MPM_PH_G2P, mpm_fbar_average(s, 0));  /* L, cell-averaged dJ */
         PASS(MPM_PH_P2G, mpm_p2g_usf_stress_force(s),         /* F, sigma (Eqs. 20-27); */
              "the stress update");                            /* f_i (Eq. 14) */
         PHASE(MPM_PH_GRID, nodal_update(s));                  /* pi_i^k+1 (Eq. 29), contact */
@@ -101,6 +104,12 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
     case MPM_USL:
         PHASE(MPM_PH_P2G, mpm_p2g_mass_momentum(s, 1));      /* m_i, pi_i, f_i (28, 14) */
         PHASE(MPM_PH_GRID, nodal_update(s));                  /* Eq. 29, contact */
+        if (fbar) {                                           /* L, cell-averaged dJ; */
+            PHASE(MPM_PH_G2P, mpm_fbar_average(s, 1));       /* Eq. 30; F, sigma */
+            PASS(MPM_PH_G2P, mpm_g2p_update(s, 0), "the particle update");
+            PASS(MPM_PH_G2P, mpm_g2p_stress(s), "the stress update");
+            break;
+        }
         PASS(MPM_PH_G2P, mpm_g2p_update(s, 1),                /* Eq. 30; F, sigma */
              "the particle and stress update");               /* (Eqs. 20-27) */
         break;
@@ -111,6 +120,7 @@ mpm_status mpm_step(mpm_ctx *ctx, mpm_sim *s)
         PASS(MPM_PH_G2P, mpm_g2p_update(s, 0), "the particle update"); /* Eq. 30 */
         PHASE(MPM_PH_P2G, (mpm_grid_clear_momentum(s), mpm_p2g_momentum(s))); /* pi_i again */
         PHASE(MPM_PH_GRID, nodal_velocity(s));                /* v_i, contact */
+        if (fbar) PHASE(MPM_PH_G2P, mpm_fbar_average(s, 0));  /* L, cell-averaged dJ */
         PASS(MPM_PH_G2P, mpm_g2p_stress(s), "the stress update"); /* F, sigma (Eqs. 20-27) */
         break;
     }

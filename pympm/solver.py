@@ -51,6 +51,11 @@ KEYS = {
                    "Local (Cundall) damping coefficient [-], in [0, 1)."),
     "mass_tol": Key(1e-3, "float, default 1e-3",
                     "Nodes lighter than mass_tol * mean particle mass get no force [-]."),
+    "fbar": Key(False, "bool, default False",
+                "F-bar against volumetric locking: each particle's volume change in a step\n"
+                "is replaced by the volume-weighted mean over the particles of its cell\n"
+                "(Coombs et al. 2018; csrc/fbar.c).  For nearly isochoric flow (undrained\n"
+                "clay, psi = 0, nu near 1/2)."),
     "threads": Key(0, "int, default 0", "OpenMP threads, 0 = the OpenMP default."),
 }
 SOLVER_KEYS = tuple(KEYS)
@@ -151,6 +156,9 @@ def to_spec(d):
         raise InvalidInputError(f"gravity: expected (gx, gy), got {d['gravity']!r}")
     s.gravity[0], s.gravity[1] = as_real(g[0], "gravity"), as_real(g[1], "gravity")
     s.threads = as_count(d["threads"], "threads", maximum=1024)
+    if not isinstance(d["fbar"], (bool, np.bool_)):
+        raise InvalidInputError(f"fbar: expected true or false, got {d['fbar']!r}")
+    s.fbar = int(bool(d["fbar"]))
     return s
 
 
@@ -161,6 +169,7 @@ def from_spec(s):
          "dt": "auto" if auto else s.dt,
          "dt_max": (None if s.dt >= DT_UNBOUNDED else s.dt) if auto else None,
          "courant": s.courant, "pic": s.pic, "gravity": (s.gravity[0], s.gravity[1]),
-         "damping": s.damping, "mass_tol": s.mass_tol, "threads": int(s.threads)}
+         "damping": s.damping, "mass_tol": s.mass_tol, "fbar": bool(s.fbar),
+         "threads": int(s.threads)}
     assert tuple(d) == SOLVER_KEYS
     return d
