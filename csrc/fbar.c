@@ -98,6 +98,14 @@ mpm_status mpm_fbar_prepare(mpm_ctx *ctx, mpm_sim *s)
     return MPM_OK;
 }
 
+void mpm_fbar_load(const mpm_sim *s, const int64_t *pp, int nq, double L[4][MPM_BATCH])
+{
+    const double *restrict Lb = s->fb.L;
+    const int64_t n = s->p.n;
+    for (int i = 0; i < nq; i++)
+        for (int c = 0; c < 4; c++) L[c][i] = Lb[c * n + pp[i]];
+}
+
 /* Gather L_p, keep it and dJ_p, and add V_p dJ_p and V_p to the sums of
  * p's cell in its field (reset first if they are of an earlier pass). */
 MPM_INLINE void sum_k(mpm_sim *s, int64_t p, int updated, double stamp, const int W,

@@ -18,6 +18,9 @@ mpm_status mpm_fbar_prepare(mpm_ctx *ctx, mpm_sim *s);
  * gradient in s->fb.L. */
 void mpm_fbar_average(mpm_sim *s, int updated);
 void mpm_fbar_release(mpm_sim *s);
+/* L[c][i] = component c of the F-bar velocity gradient of particle pp[i],
+ * i < nq (the batches of the USF pass, p2g.c). */
+void mpm_fbar_load(const mpm_sim *s, const int64_t *pp, int nq, double L[4][MPM_BATCH]);
 
 /* The velocity gradient of particle p's stress update: the F-bar one of
  * this step when Lb = s->fb.L (row-major per particle, component-major

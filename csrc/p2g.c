@@ -107,16 +107,20 @@ MPM_HOT void mpm_p2g_internal_force(mpm_sim *s)
  * ready to be vectorised across particles (on its own the split measured
  * within noise: docs/MEASUREMENTS.md). */
 MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
-                      const double *restrict Lb, mpm_fault *fault, const int W, const int K)
+                      mpm_fault *fault, const int W, const int K)
 {
     double L[4][MPM_BATCH], J[MPM_BATCH];
     const int64_t *restrict perm = s->perm;
     const int nq = (int)(q1 - q0);
-    for (int i = 0; i < nq; i++) {
-        const int64_t p = perm[q0 + i];
-        double l[4];
-        mpm_stress_L(s, p, Lb, mpm_field_of(s, p)->v, 2, l, W, K);
-        for (int c = 0; c < 4; c++) L[c][i] = l[c];
+    if (s->solver.fbar) {
+        mpm_fbar_load(s, perm + q0, nq, L); /* the velocity gradients of mpm_fbar_average */
+    } else {
+        for (int i = 0; i < nq; i++) {
+            const int64_t p = perm[q0 + i];
+            double l[4];
+            mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, l, W, K);
+            for (int c = 0; c < 4; c++) L[c][i] = l[c];
+        }
     }
     /* consecutive particles of one elastic material (the stable tile sort
      * keeps particles sorted at build in runs): the vectorised update */
@@ -146,12 +150,11 @@ MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
 MPM_HOT mpm_fault mpm_p2g_usf_stress_force(mpm_sim *s)
 {
     const double bx = s->solver.gravity[0], by = s->solver.gravity[1];
-    const double *Lb = s->solver.fbar ? s->fb.L : NULL; /* F-bar: mpm_fbar_average's L */
     mpm_fault fault = {-1, MPM_OK};
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
         mpm_fault mine = {-1, MPM_OK};
-        MPM_SWITCH_STENCIL(s, MPM_COLOURED_BATCH, s, usf_k, bx, by, Lb, &mine);
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_BATCH, s, usf_k, bx, by, &mine);
 #pragma omp critical(mpm_fault_usf)
         mpm_fault_merge(&fault, mine);
     }

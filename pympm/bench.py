@@ -75,7 +75,7 @@ def _spreading(parts, x0, cells):
 
 
 def bench_scene(particles, interp="mpm", scheme="usf", threads=0, ppc=2, material="elastic",
-                bodies=1):
+                bodies=1, fbar=False):
     """Square block of about ``particles`` particles resting on a slip base.
 
     The block is centred in x with MARGIN cells on both sides and above;
@@ -83,7 +83,8 @@ def bench_scene(particles, interp="mpm", scheme="usf", threads=0, ppc=2, materia
     on the P-wave speed.  ``material`` is a key of MATERIALS (see the module
     text for the initial states of sand and clay).  With ``bodies`` > 1 the
     block is cut into that many horizontal layers of whole cells, each its
-    own body, with frictional contact (mu = 0.3) between them.
+    own body, with frictional contact (mu = 0.3) between them.  ``fbar``:
+    the solver key of the same name (F-bar).
     """
     parse_interp(interp)
     if material not in MATERIALS:
@@ -97,7 +98,8 @@ def bench_scene(particles, interp="mpm", scheme="usf", threads=0, ppc=2, materia
         raise InvalidInputError(f"bodies: expected 1..{min(cells, 32)}, got {bodies!r}")
     g = 0.0 if material == "clay" else 9.81
     scene = Scene(grid, interp=interp, scheme=scheme, dt=dt, gravity=(0.0, -g),
-                  threads=threads, contact=Contact(friction=0.3) if bodies > 1 else None)
+                  threads=threads, contact=Contact(friction=0.3) if bodies > 1 else None,
+                  fbar=fbar)
     x0, top = MARGIN * H, cells * H
     parts = rectangle(x0, 0.0, x0 + cells * H, top, H, ppc)
     vel, stress = np.zeros((len(parts), 2)), np.zeros((len(parts), 4))
@@ -124,9 +126,10 @@ def bench_scene(particles, interp="mpm", scheme="usf", threads=0, ppc=2, materia
 
 
 def bench_sim(particles, interp="mpm", scheme="usf", threads=0, ppc=2, material="elastic",
-              bodies=1):
+              bodies=1, fbar=False):
     """The built (sorted) simulation of :func:`bench_scene`, with the clay's platen."""
-    sim = bench_scene(particles, interp, scheme, threads, ppc, material, bodies).build(sort=True)
+    sim = bench_scene(particles, interp, scheme, threads, ppc, material, bodies,
+                      fbar).build(sort=True)
     if material == "clay":
         top = _cells(particles, ppc) * H
         sim.add_velocity_region((0.0, sim.grid.nx * H, top - 0.25 * H, top + 0.25 * H),
@@ -192,21 +195,22 @@ def default_steps(particles, interp):
 
 
 def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf",
-              material="elastic", bodies=1):
+              material="elastic", bodies=1, fbar=False):
     """Time ``steps`` steps (after WARMUP untimed ones) of the standard scene.
 
     Returns
     -------
     dict
         pups (particle-steps per second), particles, steps, threads, interp,
-        scheme, material, seconds, cpu_seconds (CPU time of the process over
+        scheme, material, bodies, fbar, seconds, cpu_seconds (CPU time of the process over
         the timed steps: on one thread, the time it really ran, for timings
         on a loaded machine), checksum, openmp, phases (phase seconds),
         and for sand and clay ``returns`` (see :func:`return_census`).
     """
     if steps is None:
         steps = default_steps(particles, interp)
-    sim = bench_sim(particles, interp, scheme, threads, material=material, bodies=bodies)
+    sim = bench_sim(particles, interp, scheme, threads, material=material, bodies=bodies,
+                    fbar=fbar)
     sim.run(WARMUP, progress=False)
     sim.timing_reset()
     t0, c0 = time.perf_counter(), time.process_time()
@@ -216,7 +220,8 @@ def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf
     tm = sim.timing()
     rec = {"pups": n * steps / seconds if seconds > 0 else float("inf"),
            "particles": n, "steps": steps, "threads": threads, "interp": interp,
-           "scheme": scheme, "material": material, "bodies": bodies, "seconds": seconds,
+           "scheme": scheme, "material": material, "bodies": bodies, "fbar": bool(fbar),
+           "seconds": seconds,
            "cpu_seconds": cpu,
            "checksum": checksum(sim), "openmp": bool(lib.mpm_openmp()),
            "phases": {k: tm[k] for k in ("bin", "stencil", "p2g", "grid", "g2p", "other")}}
@@ -228,5 +233,6 @@ def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf
 def main(args):
     print(json.dumps(run_bench(args.particles, args.steps, args.interp, args.threads,
                                args.scheme, getattr(args, "material", "elastic"),
-                               getattr(args, "bodies", 1))), flush=True)
+                               getattr(args, "bodies", 1), getattr(args, "fbar", False))),
+          flush=True)
     return 0

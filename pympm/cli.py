@@ -112,6 +112,8 @@ def parser(prog="pympm"):
     b.add_argument("--material", choices=tuple(MATERIALS), default="elastic",
                    help="elastic block (default), or the seed's sand or clay, (nearly) "
                         "fully plastic")
+    b.add_argument("--fbar", action="store_true",
+                   help="F-bar averaging of the volumetric deformation (solver key fbar)")
     b.set_defaults(func=cmd_bench)
 
     c = sub.add_parser("convert", help="write one snapshot of an HDF5 run as VTU or legacy VTK "

@@ -89,6 +89,7 @@ class Params:
     follow: bool = True        # move the region with the footing base (False: fixed row y = D)
     plateau: float = 0.2       # limit load: mean q over the last plateau * smax [-]
     threads: int = 0           # OpenMP threads (0: default) [-]
+    fbar: bool = False         # F-bar averaging of the volumetric deformation (solver key)
 
 
 QUICK = {}                      # the default run is already quick (about 10 s)
@@ -157,7 +158,7 @@ def setup(p):
     grid = pympm.Grid(origin=(0.0, 0.0), h=h, nx=nx, ny=ny,
                       bc={"xmin": "slip", "xmax": "slip", "ymin": "fixed"})
     scene = pympm.Scene(grid, interp=p.interp, scheme=p.scheme, dt=time_step(p),
-                        damping=p.damping, pic=p.pic, threads=p.threads)
+                        damping=p.damping, pic=p.pic, threads=p.threads, fbar=p.fbar)
     E, _, _ = moduli(p)
     scene.add_particles(rectangle(0.0, 0.0, W, D, h, p.ppc),
                         pympm.MohrCoulomb(E, p.nu, p.rho, p.c, p.phi, 0.0))
