@@ -23,7 +23,8 @@ the results.
 Schemes: USF, USL and MUSL with FLIP velocities, and USF with a PIC
 fraction (``PIC``) for the cases that take one (bar, footing).  The footing
 always runs with its own small PIC fraction (0.01, part of its set-up).
-The disk collision also sweeps its contact variant (``DISK_VARIANTS``).
+The disk collision also sweeps its contact variant (``DISK_VARIANTS``), the
+footing its F-bar variant ("fbar": the solver key of that name).
 
 A run that stops with a pympm error is a record with ``failure`` set and
 no error; such records (and columns that did not settle) are never on a
@@ -86,10 +87,11 @@ def _incline_measure(r):
     return r.n, r.steps, incline.error(r), ""
 
 
-def _footing_params(res, ppc, interp, scheme, pic):
+def _footing_params(res, ppc, interp, scheme, pic, variant=""):
+    """``variant`` "fbar": with F-bar (the solver key), else without."""
     p = footing.Params()
     return replace(p, n=res, ppc=ppc, interp=interp, scheme=scheme,
-                   pic=pic if pic else p.pic, threads=1)
+                   pic=pic if pic else p.pic, threads=1, fbar=variant == "fbar")
 
 
 def _footing_measure(r):
@@ -158,7 +160,12 @@ GRIDS = {
     # beyond the budget
     "footing": [((4, 8), (2,), ("mpm", "ugimp", "gauss1", "gauss2"),
                  [("usf", 0.0), ("musl", 0.0)]),
-                ((16,), (2,), ("ugimp",), [("musl", 0.0)])],
+                ((16,), (2,), ("ugimp",), [("musl", 0.0)]),
+                # F-bar (the "fbar" variant): the schemes it can help, at
+                # the same resolutions
+                ((4, 8), (2,), ("mpm", "ugimp", "gauss2"), [("usf", 0.0), ("musl", 0.0)],
+                 ("fbar",)),
+                ((16,), (2,), ("ugimp",), [("usf", 0.0), ("musl", 0.0)], ("fbar",))],
     # gauss1 is MPM bit for bit; h = 0.00625 only with the displacement test
     # (every run without it fails from h = 0.025 on)
     "disks": [((0.05, 0.025, 0.0125), (2,), INTERP_KINDS, _schemes(pic=False),
