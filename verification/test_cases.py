@@ -53,6 +53,14 @@ def test_column_converges_without_cell_crossing(interp):
     assert order > column.STIFF_ORDER, f"{interp}: order {order:.2f}"
 
 
+def test_footing_fbar_removes_locking():
+    """With F-bar the limit load no longer grows with nu towards 1/2."""
+    from verification.cases import footing
+    p = footing.Params(n=footing.NU_N, fbar=True)
+    change = footing.nu_sensitivity(p)
+    assert abs(change) < footing.NU_TOL, f"F-bar: q_u changes by {change:+.4f} from nu 0.45 to 0.49"
+
+
 @pytest.mark.parametrize("scheme", ["usl", "musl"])
 def test_bar_other_schemes(scheme):
     from verification.cases import bar

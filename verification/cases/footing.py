@@ -53,6 +53,32 @@ under refinement; the remaining excess is volumetric locking (nu = 0.3:
 6.58, 0.45: 7.05, 0.49: 7.83 at n = 4 with the edge node) and the
 hardening of the curve at large settlement (heave and embedment).
 Kinetic energy / plastic work stays below 0.2 % over the second half.
+
+F-bar (``fbar=True``, the solver key: each particle's volume change per
+step replaced by the volume-weighted mean over its cell, Coombs et al.
+2018; csrc/fbar.c) removes the locking.  Measured (uGIMP, USF, 2 x 2
+particles per cell, q_u / c, error against 5.142):
+
+    n          4                8                16
+    plain      5.72 (+11.3 %)   5.62 (+9.3 %)    5.54 (+7.8 %)   edge_node=False
+    F-bar      4.94 (-3.9 %)    4.89 (-4.9 %)    5.21 (+1.4 %)   edge_node=False
+    plain      7.05 (+37 %)     6.26 (+22 %)     5.87 (+14 %)    edge_node=True
+    F-bar      6.27 (+22 %)     5.53 (+7.6 %)    5.54 (+7.7 %)   edge_node=True
+
+With F-bar the two conventions no longer straddle the locking but the
+footing width: divided by the width the prescribed nodes carry (B/2 - h/2
+and B/2 + h/2) instead of B/2, they agree to 0.2 % (n = 8: 5.215 and
+5.209, +1.4 %; n = 16: 5.380 and 5.371, +4.5 %; without F-bar n = 8: 5.99
+and 5.89, +16 %; n = 16: 5.72 and 5.69, +11 %).  What remains is no
+longer monotonic in n: the load jumps by 3-8 % each time the footing
+region moves to the next node row (every h of settlement), and the
+plateau window catches the saw-tooth at a different phase for each n.
+The issue's 3 % at n = 8 is not reached with the load over B/2 (-4.9 %).
+
+The limit load of a perfectly plastic solid does not depend on its elastic
+constants, so the change of q_u between nu = 0.45 and 0.49 measures the
+locking (``nu_sensitivity``): n = 4, plain +15.6 %, F-bar +0.4 % (``NU_TOL``
+2 %).
 """
 from dataclasses import dataclass, field, replace
 import time as _time
@@ -99,6 +125,11 @@ NQ = 2.0 + np.pi
 # The issue's requirement: limit load within 10 % of (2 + pi) c at the
 # default resolution.
 TOL = 0.10
+# Locking: |q_u(nu = 0.49) / q_u(nu = 0.45) - 1| at n = 4, for F-bar
+# (measured 0.004; without F-bar 0.156); q_u has no elastic constant in it.
+NU_PAIR = (0.45, 0.49)
+NU_N = 4
+NU_TOL = 0.02
 
 
 @dataclass
@@ -231,6 +262,14 @@ def kinetic_ratio(result):
     """Largest kinetic energy / plastic work over the second half of the run [-]."""
     m = result.settlement >= 0.5 * result.params.smax
     return float(np.max(result.kinetic[m] / np.maximum(result.plastic[m], 1e-300)))
+
+
+def nu_sensitivity(params=None, nus=NU_PAIR):
+    """Relative change of the limit load from nus[0] to nus[1] (default at
+    n = NU_N): zero for a solver free of volumetric locking [-]."""
+    p = params or replace(Params(), n=NU_N)
+    q = [limit_load(run(replace(p, nu=nu))) for nu in nus]
+    return q[1] / q[0] - 1.0
 
 
 def sweep(params=None, ns=NS):
