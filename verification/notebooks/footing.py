@@ -6,7 +6,8 @@
 # and the measured limit load, as the case module
 # `verification/cases/footing.py` states them.  Below: the load–settlement
 # curves and the refinement table for both edge conventions (they bracket
-# the exact value and converge to it), and the locking at higher ν.
+# the exact value and converge to it), the locking at higher ν, and F-bar
+# (the solver key `fbar`), which removes it.
 
 # %%
 from dataclasses import replace
@@ -54,13 +55,26 @@ mid = [(a["qu"] + b["qu"]) / 2 for a, b in zip(rows[False], rows[True])]
 print("mean of the two edge conventions:", ", ".join(f"n={r['n']}: {m:.3f}" for r, m in zip(rows[False], mid)))
 
 # %% [markdown]
-# ## Poisson's ratio (locking), n = 4
+# ## F-bar: mesh refinement
 
 # %%
-for nu in ((0.45, 0.49) if quick() else (0.3, 0.45, 0.49)):
-    r = case.run(replace(P, nu=nu, n=4))
-    print(f"nu = {nu}: q_u / c = {case.limit_load(r):.3f} (error {case.error(r):+.4f}), "
-          f"steps {r.steps}, wall {r.wall:.1f} s")
+fb = {e: case.sweep(replace(P, edge_node=e, fbar=True), ns=NS) for e in (False, True)}
+print(" n   edge node   q_u/c    error   q over the loaded width  wall [s]")
+for e in (False, True):
+    for row in fb[e]:
+        w = 1.0 + (0.5 if e else -0.5) / row["n"]  # B/2 -+ h/2 over B/2
+        print(f"{row['n']:2d}  {e!s:9s}  {row['qu']:6.3f}  {row['err']:+.4f}"
+              f"  {row['qu'] / w:6.3f} ({row['qu'] / w / case.NQ - 1:+.4f})  {row['wall']:7.1f}")
+
+# %% [markdown]
+# ## Poisson's ratio (locking), n = 4, without and with F-bar
+
+# %%
+for fbar in (False, True):
+    for nu in ((0.45, 0.49) if quick() else (0.3, 0.45, 0.49)):
+        r = case.run(replace(P, nu=nu, n=4, fbar=fbar))
+        print(f"fbar {fbar!s:5s} nu = {nu}: q_u / c = {case.limit_load(r):.3f} "
+              f"(error {case.error(r):+.4f}), steps {r.steps}, wall {r.wall:.1f} s")
 
 # %% [markdown]
 # ## The test's criterion (defaults)
