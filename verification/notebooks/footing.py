@@ -63,7 +63,7 @@ print(" n   edge node   q_u/c    error   q over the loaded width  wall [s]")
 for e in (False, True):
     for row in fb[e]:
         w = 1.0 + (0.5 if e else -0.5) / row["n"]  # B/2 -+ h/2 over B/2
-        print(f"{row['n']:2d}  {e!s:9s}  {row['qu']:6.3f}  {row['err']:+.4f}"
+        print(f"{row['n']:2d}  {e!s:9s}  {row['qu']:6.3f}  {row['qu'] / case.NQ - 1:+.4f}"
               f"  {row['qu'] / w:6.3f} ({row['qu'] / w / case.NQ - 1:+.4f})  {row['wall']:7.1f}")
 
 # %% [markdown]
