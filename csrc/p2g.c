@@ -1,6 +1,6 @@
 /* Particle to grid: mass, momentum and forces (seed Eqs. 14, 28).  All
  * scatters run in the coloured tile order of transfer.h. */
-#include "transfer.h"
+#include "fbar.h"
 
 /* f_i += -V_p sigma_p . dN_ip + m_p b N_ip, V_p = det(F) V0 (seed Eq. 14);
  * f holds (fx, fy) pairs per node (NULL: the force of p's field). */
@@ -100,7 +100,7 @@ MPM_HOT void mpm_p2g_internal_force(mpm_sim *s)
     }
 }
 
-/* USF: velocity gradient from the nodal velocities, constitutive update,
+/* USF: velocity gradient from the nodal velocities (or F-bar's), constitutive update,
  * then the forces of the new stress, for a batch of particles of one tile
  * (perm[q0 .. q1)), one step at a time.  Each loop runs over independent
  * particles; the update, kept apart from the gather and the scatter, is
@@ -112,11 +112,15 @@ MPM_INLINE void usf_k(mpm_sim *s, int64_t q0, int64_t q1, double bx, double by,
     double L[4][MPM_BATCH], J[MPM_BATCH];
     const int64_t *restrict perm = s->perm;
     const int nq = (int)(q1 - q0);
-    for (int i = 0; i < nq; i++) {
-        const int64_t p = perm[q0 + i];
-        double l[4];
-        mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, l, W, K);
-        for (int c = 0; c < 4; c++) L[c][i] = l[c];
+    if (s->solver.fbar) {
+        mpm_fbar_load(s, perm + q0, nq, L); /* the velocity gradients of mpm_fbar_average */
+    } else {
+        for (int i = 0; i < nq; i++) {
+            const int64_t p = perm[q0 + i];
+            double l[4];
+            mpm_gather_L(s, p, mpm_field_of(s, p)->v, 2, l, W, K);
+            for (int c = 0; c < 4; c++) L[c][i] = l[c];
+        }
     }
     /* consecutive particles of one elastic material (the stable tile sort
      * keeps particles sorted at build in runs): the vectorised update */
