@@ -1,7 +1,8 @@
 /* Interpolation schemes: the stencil (nodes, weights N_ip and gradients
  * dN_ip/dx) of one particle, as K entries.  A scheme stores them either as
  * tensor-product blocks (W x W nodes, N = Sx Sy: MPM one 2 x 2 block, uGIMP
- * one 3 x 3, Gauss one 2 x 2 block per point) or as general entries (node,
+ * and quadratic B-splines one 3 x 3, cubic B-splines one 4 x 4, Gauss one
+ * 2 x 2 block per point) or as general entries (node,
  * N, dN/dx, dN/dy each; for schemes that do not factor, such as an exact
  * integration over the deformed domain).  Entries of one node are not
  * merged, so the integrator never needs to know which scheme made them.  A
@@ -16,6 +17,8 @@ int64_t mpm_interp_entries(int interp, int gauss_n)
     switch (interp) {
     case MPM_INTERP_MPM: return 4;
     case MPM_INTERP_UGIMP: return 9;
+    case MPM_INTERP_BSPLINE2: return 9;
+    case MPM_INTERP_BSPLINE3: return 16;
     case MPM_INTERP_GAUSS:
         return (gauss_n >= 1 && gauss_n <= MPM_MAX_GAUSS) ? 4 * gauss_n * gauss_n : -1;
     default: return -1;
@@ -24,8 +27,9 @@ int64_t mpm_interp_entries(int interp, int gauss_n)
 
 mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gauss_n)
 {
-    MPM_CHECK(ctx, interp >= MPM_INTERP_MPM && interp <= MPM_INTERP_GAUSS, MPM_EINVAL,
-              "interpolation %d is not one of mpm (0), ugimp (1), gauss (2)", interp);
+    MPM_CHECK(ctx, interp >= MPM_INTERP_MPM && interp <= MPM_INTERP_BSPLINE3, MPM_EINVAL,
+              "interpolation %d is not one of mpm (0), ugimp (1), gauss (2), bspline2 (3), "
+              "bspline3 (4)", interp);
     if (interp == MPM_INTERP_GAUSS)
         MPM_CHECK(ctx, gauss_n >= 1 && gauss_n <= MPM_MAX_GAUSS, MPM_EINVAL,
                   "gauss_n = %d: the Gauss scheme takes 1 to %d points per direction",
@@ -35,9 +39,11 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
     d->K = mpm_interp_entries(interp, gauss_n);
     d->ngp = 0;
     /* every scheme is a sum of tensor-product blocks: MPM one 2 x 2 block,
-     * uGIMP one 3 x 3, Gauss one 2 x 2 block (the hats of the point's cell)
-     * per point */
-    d->tp = interp == MPM_INTERP_UGIMP ? 3 : 2;
+     * uGIMP and quadratic B-splines one 3 x 3, cubic B-splines one 4 x 4,
+     * Gauss one 2 x 2 block (the hats of the point's cell) per point */
+    d->tp = interp == MPM_INTERP_UGIMP || interp == MPM_INTERP_BSPLINE2 ? 3
+            : interp == MPM_INTERP_BSPLINE3                           ? 4
+                                                                      : 2;
     d->nb = interp == MPM_INTERP_GAUSS ? gauss_n * gauss_n : 1;
     d->ni = d->tp ? d->nb : d->K;
     d->nd = d->tp ? MPM_TP_VALS(d->tp) * d->nb : 3 * d->K;
@@ -48,6 +54,9 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
     } else if (interp == MPM_INTERP_UGIMP) {
         d->reach_lo = 2;  /* nodes home - 1 .. home + 2 (domain width <= h), +1 for rounding */
         d->reach_hi = 3;
+    } else if (interp == MPM_INTERP_BSPLINE2 || interp == MPM_INTERP_BSPLINE3) {
+        d->reach_lo = 1;  /* nodes home - 1 .. home + 2, placed from the home node (interp.h) */
+        d->reach_hi = 2;
     } else {
         /* depends on F: measured each step; one point sits at the particle
          * and reaches as MPM does */

@@ -66,6 +66,81 @@ MPM_INLINE void gimp3(double xi, double l, double ih, double S[3], double dS[3])
     }
 }
 
+/* Uniform B-splines centred on the nodes (Steffen, Kirby & Berzins 2008,
+ * "Analysis and reduction of quadrature errors in the material point
+ * method", IJNME 76: the quadratic and cubic bases), 1D factors of one
+ * particle.  With d = (x_p - x_i) / h the distance to node i in cells,
+ *   quadratic: N(d) = 3/4 - d^2 for |d| < 1/2, (3/2 - |d|)^2 / 2 for
+ *              1/2 <= |d| < 3/2 (support 3 cells, C1);
+ *   cubic:     N(d) = 2/3 - d^2 + |d|^3 / 2 for |d| < 1, (2 - |d|)^3 / 6 for
+ *              1 <= |d| < 2 (support 4 cells, C2);
+ * dN/dx = N'(d) / h.  Both reproduce constant and linear fields on any
+ * node set they cover (sum N_i = 1, sum N_i x_i = x_p). */
+
+/* Quadratic: the three nodes base .. base + 2 around the node nearest to
+ * the particle, s = d to the middle one in [-1/2, 1/2]. */
+MPM_INLINE void bspline2(double s, double ih, double S[3], double dS[3])
+{
+    const double a = 0.5 - s, b = 0.5 + s;
+    S[0] = 0.5 * a * a;
+    S[2] = 0.5 * b * b;
+    S[1] = 0.75 - s * s;
+    dS[0] = -a * ih;
+    dS[2] = b * ih;
+    dS[1] = -2.0 * s * ih;
+}
+
+/* Cubic: the four nodes base .. base + 3, t = d to node base + 1 in [0, 1)
+ * (the particle lies in the cell of nodes base + 1, base + 2); r = 1 - t,
+ * and the outer pair mirrors the inner pair (t <-> r). */
+MPM_INLINE void bspline3(double t, double ih, double S[4], double dS[4])
+{
+    const double r = 1.0 - t, t2 = t * t, r2 = r * r, c = 1.0 / 6.0;
+    S[0] = c * r2 * r;
+    S[3] = c * t2 * t;
+    S[1] = 2.0 / 3.0 - 0.5 * t2 * (1.0 + r);
+    S[2] = 2.0 / 3.0 - 0.5 * r2 * (1.0 + t);
+    dS[0] = -0.5 * r2 * ih;
+    dS[3] = 0.5 * t2 * ih;
+    dS[1] = -t * (2.0 - 1.5 * t) * ih;
+    dS[2] = r * (2.0 - 1.5 * r) * ih;
+}
+
+/* B-spline stencil of a particle at (x, y) with home node (hx, hy): one W x
+ * W tensor-product block (W = 3 quadratic, 4 cubic), nodes hx - 1 .. hx + 2
+ * at most in each direction (so the reach is fixed: 1 below the home node,
+ * 2 above).  The offsets are taken from the home node itself, so the
+ * stencil and the binning's home cell cannot disagree by rounding.
+ *
+ * Box boundaries: the splines are the full ones everywhere; near a wall
+ * they reach the padding nodes (MPM_PAD = 2 layers suffice, since a particle
+ * inside the box reaches one node beyond the wall at most), and the wall
+ * condition is applied, as for every scheme, to the nodes on and beyond the
+ * wall (grid.c, bcmask).  So the partition of unity and linear completeness
+ * hold up to the wall, and a particle that the interior nodes carry past a
+ * slip or fixed wall is put back on it (g2p.c).  Returns 1 if a node falls
+ * outside the padded grid. */
+MPM_INLINE int bspline_block(const mpm_grid *g, int W, double x, double y, int64_t hx,
+                             int64_t hy, int32_t *node, double *t)
+{
+    if (!(hx >= 1 && hx + 2 < g->nxn && hy >= 1 && hy + 2 < g->nyn)) return 1;
+    /* position in cells from the home node, in [0, 1) */
+    const double a = (x - g->ox) * g->inv_h - (double)(hx - MPM_PAD);
+    const double b = (y - g->oy) * g->inv_h - (double)(hy - MPM_PAD);
+    if (W == 3) {
+        /* the nearest node is hx + 1 for a >= 1/2, else hx */
+        const int ua = a >= 0.5, ub = b >= 0.5;
+        node[0] = (int32_t)((hy - 1 + ub) * g->nxn + hx - 1 + ua);
+        bspline2(a - ua, g->inv_h, t, t + 3);
+        bspline2(b - ub, g->inv_h, t + 6, t + 9);
+    } else {
+        node[0] = (int32_t)((hy - 1) * g->nxn + hx - 1);
+        bspline3(a, g->inv_h, t, t + 4);
+        bspline3(b, g->inv_h, t + 8, t + 12);
+    }
+    return 0;
+}
+
 /* Fill the stencil of one particle whose home cell has lower-left node
  * (hx, hy) (padded indices): node[] and wbuf[] in the layout of interp.tp
  * (see mpm_sim).  Returns 0, or 1 if a node falls outside the padded grid.
@@ -94,6 +169,10 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
         gimp3(v - bv, ly, g->inv_h, wbuf + 6, wbuf + 9);
         return 0;
     }
+    case MPM_INTERP_BSPLINE2:
+        return bspline_block(g, 3, x, y, hx, hy, node, wbuf);
+    case MPM_INTERP_BSPLINE3:
+        return bspline_block(g, 4, x, y, hx, hy, node, wbuf);
     case MPM_INTERP_GAUSS:
     default: {
         /* Gauss points x_GP = x_p + F dx0 (seed Eqs. 17-19), dx0 on the

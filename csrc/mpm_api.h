@@ -28,7 +28,9 @@ typedef enum {
 typedef enum {
     MPM_INTERP_MPM = 0,    /* bilinear hat functions at the particle (Sulsky 1994) */
     MPM_INTERP_UGIMP = 1,  /* analytic GIMP weights, undeformed domain (Bardenhagen & Kober 2004) */
-    MPM_INTERP_GAUSS = 2   /* n x n Gauss points mapped by F into the domain (seed Eqs. 15-19) */
+    MPM_INTERP_GAUSS = 2,  /* n x n Gauss points mapped by F into the domain (seed Eqs. 15-19) */
+    MPM_INTERP_BSPLINE2 = 3, /* quadratic uniform B-splines, 3 x 3 nodes (Steffen et al. 2008) */
+    MPM_INTERP_BSPLINE3 = 4  /* cubic uniform B-splines, 4 x 4 nodes (Steffen et al. 2008) */
 } mpm_interp;
 
 typedef enum {
@@ -271,7 +273,8 @@ void mpm_sim_timing_reset(mpm_sim *sim);
 
 /* ------------------------------------------------------------ interpolation */
 /* Number of stencil entries per particle for a scheme (4 for MPM, 9 for
- * uGIMP, 4 n^2 for Gauss), or -1 for an invalid scheme. */
+ * uGIMP and quadratic B-splines, 16 for cubic B-splines, 4 n^2 for Gauss),
+ * or -1 for an invalid scheme. */
 int64_t mpm_interp_entries(int interp, int gauss_n);
 
 /* Weights and gradients of n particles against the grid of `grid`, as the

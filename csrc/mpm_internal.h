@@ -27,8 +27,10 @@
  * tiles of one colour (2 x 2 colouring) never write the same node while the
  * stencil reach (lower + upper, in nodes) is at most MPM_TILE. */
 #define MPM_TILE 8
-/* Stored doubles per tensor-product block of width W (see MPM_TP_BLOCK). */
+/* Stored doubles per tensor-product block of width W (see MPM_TP_BLOCK),
+ * and the widest block (cubic B-splines). */
 #define MPM_TP_VALS(W) ((W) == 2 ? 4 : 4 * (W))
+#define MPM_TP_WMAX 4
 /* Fixed particle ranges of the parallel tile sort (step.c). */
 #define MPM_SORT_CHUNKS 8
 /* Listed tile of a particle not yet listed (far outside any grid). */
@@ -192,7 +194,7 @@ mpm_status mpm_particles_field(mpm_particles *p, int field, void **ptr, int64_t 
 typedef struct {
     int interp, gauss_n;
     int64_t K;                          /* entries per particle */
-    int tp;                             /* tensor-product width W (2: MPM, Gauss; 3: uGIMP), 0 = general entries */
+    int tp;                             /* tensor-product width W (2: MPM, Gauss; 3: uGIMP, bspline2; 4: bspline3), 0 = general entries */
     int nb;                             /* tensor-product blocks per particle (Gauss: one per point) */
     int64_t ni, nd;                     /* stored int32 and double values per particle */
     int reach_lo, reach_hi;             /* fixed reach in nodes, -1 if it depends on F */
@@ -339,7 +341,7 @@ struct mpm_sim {
     /* Stencils, particle-major.  Tensor-product schemes (interp.tp = W,
      * interp.nb = B blocks of W x W nodes): block b of particle p has its
      * lower-left node at sn[p * B + b] and its factors at sw[(p * B + b) *
-     * MPM_TP_VALS(W) ..]: Sx[W], dSx[W], Sy[W], dSy[W] for W = 3, Sx[2], Sy[2]
+     * MPM_TP_VALS(W) ..]: Sx[W], dSx[W], Sy[W], dSy[W] for W >= 3, Sx[2], Sy[2]
      * for W = 2 (constant gradients, transfer.h).  General schemes: sn[p * K + k]
      * = node of entry k, sw[p * 3K ..] = w[K], dN/dx[K], dN/dy[K]. */
     int32_t *sn;

@@ -10,24 +10,27 @@
 #include "schedule.h"
 
 /* Call fn(..., W, K) with the stencil shape as compile-time constants, so
- * that the entry loops unroll: W = 2 (MPM, Gauss) or 3 (uGIMP) for K / W^2
- * tensor-product blocks (Gauss: K = 4, 16, 36, 64, a block per point),
- * W = 0 for general entries. */
+ * that the entry loops unroll: W = 2 (MPM, Gauss), 3 (uGIMP, quadratic
+ * B-splines) or 4 (cubic B-splines) for K / W^2 tensor-product blocks
+ * (Gauss: K = 4, 16, 36, 64, a block per point), W = 0 for general
+ * entries. */
 #define MPM_SWITCH_STENCIL(s, fn, ...)                            \
     switch ((s)->interp.tp * 1000 + (int)(s)->K) {                \
     case 2004: fn(__VA_ARGS__, 2, 4); break;                      \
     case 3009: fn(__VA_ARGS__, 3, 9); break;                      \
+    case 4016: fn(__VA_ARGS__, 4, 16); break;                     \
     case 2016: fn(__VA_ARGS__, 2, 16); break;                     \
     case 2036: fn(__VA_ARGS__, 2, 36); break;                     \
     case 2064: fn(__VA_ARGS__, 2, 64); break;                     \
     default: fn(__VA_ARGS__, 0, (int)(s)->K); break;              \
     }
 
-/* Tensor-product stencils (W = 2: MPM and each Gauss point, W = 3: uGIMP).
- * Block bl of particle p has W x W nodes from node sn[p * nb + bl] (rows of
- * nxn nodes) and the 1D factors Sx[W], dSx[W], Sy[W], dSy[W], with
- * N_ip = Sx Sy, dN_ip/dx = dSx Sy and dN_ip/dy = Sx dSy.  For W = 3 all
- * four are stored (MPM_TP_VALS = 12 per block); for W = 2 only Sx and Sy
+/* Tensor-product stencils (W = 2: MPM and each Gauss point, W = 3: uGIMP
+ * and quadratic B-splines, W = 4: cubic B-splines).  Block bl of particle
+ * p has W x W nodes from node sn[p * nb + bl] (rows of nxn nodes) and the
+ * 1D factors Sx[W], dSx[W], Sy[W], dSy[W], with N_ip = Sx Sy,
+ * dN_ip/dx = dSx Sy and dN_ip/dy = Sx dSy.  For W >= 3 all four are stored
+ * (MPM_TP_VALS = 4 W per block); for W = 2 only Sx and Sy
  * (4 per block): the hat gradients are the constants dSx = (-1, 1) / h and
  * dSy = (-1, 1) w_b / h with the block's Gauss weight w_b (1 for MPM),
  * computed here exactly as the stencil fill would (interp.h, hat_block).
@@ -116,7 +119,7 @@ MPM_INLINE void mpm_tp_mass_momentum(const mpm_sim *s, int64_t p, double *restri
     const int NB = K / (W * W);
     for (int bl = 0; bl < NB; bl++) {
         MPM_TP_BLOCK(s, p, W, NB, bl);
-        double am[3], ax[3], ay[3];
+        double am[MPM_TP_WMAX], ax[MPM_TP_WMAX], ay[MPM_TP_WMAX];
         for (int ia = 0; ia < W; ia++) {
             am[ia] = Sx[ia] * m;
             ax[ia] = Sx[ia] * px;
@@ -166,7 +169,7 @@ MPM_INLINE void mpm_tp_force(const mpm_sim *s, int64_t p, double *restrict f, do
     }
     for (int bl = 0; bl < NB; bl++) {
         MPM_TP_BLOCK(s, p, W, NB, bl);
-        double ax[3], ay[3], bx[3], by[3];
+        double ax[MPM_TP_WMAX], ay[MPM_TP_WMAX], bx[MPM_TP_WMAX], by[MPM_TP_WMAX];
         for (int ia = 0; ia < W; ia++) {
             ax[ia] = mbx * Sx[ia] - sxx * dSx[ia];
             ay[ia] = mby * Sx[ia] - sxy * dSx[ia];

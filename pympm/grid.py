@@ -12,7 +12,10 @@ BC_NAMES = {"free": lib.MPM_BC_FREE, "fixed": lib.MPM_BC_FIXED, "slip": lib.MPM_
 SIDES = {"xmin": lib.MPM_SIDE_XMIN, "xmax": lib.MPM_SIDE_XMAX,
          "ymin": lib.MPM_SIDE_YMIN, "ymax": lib.MPM_SIDE_YMAX}
 SIDE_ALIASES = {"left": "xmin", "right": "xmax", "bottom": "ymin", "top": "ymax"}
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4")
+INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4", "bspline2", "bspline3")
+#: name -> mpm_interp of the schemes without a parameter
+_PLAIN = {"mpm": lib.MPM_INTERP_MPM, "ugimp": lib.MPM_INTERP_UGIMP,
+          "bspline2": lib.MPM_INTERP_BSPLINE2, "bspline3": lib.MPM_INTERP_BSPLINE3}
 SCHEMES = {"usf": lib.MPM_USF, "usl": lib.MPM_USL, "musl": lib.MPM_MUSL}
 
 
@@ -20,12 +23,13 @@ def parse_interp(name):
     """Interpolation name -> (mpm_interp, gauss_n).
 
     "mpm" (bilinear hats), "ugimp" (undeformed GIMP), "gauss1".."gauss4"
-    (n x n Gauss points mapped by F).
+    (n x n Gauss points mapped by F), "bspline2" and "bspline3" (quadratic
+    and cubic uniform B-splines on 3 x 3 and 4 x 4 nodes, Steffen, Kirby &
+    Berzins 2008; the full splines up to the box walls, whose condition
+    applies to the nodes on and beyond each wall).
     """
-    if name == "mpm":
-        return lib.MPM_INTERP_MPM, 0
-    if name == "ugimp":
-        return lib.MPM_INTERP_UGIMP, 0
+    if isinstance(name, str) and name in _PLAIN:
+        return _PLAIN[name], 0
     if isinstance(name, str) and len(name) == 6 and name.startswith("gauss") \
             and name[5] in "1234":
         return lib.MPM_INTERP_GAUSS, int(name[5])
@@ -35,11 +39,9 @@ def parse_interp(name):
 
 def interp_name(interp, gauss_n):
     """(mpm_interp, gauss_n) -> interpolation name."""
-    if interp == lib.MPM_INTERP_MPM:
-        return "mpm"
-    if interp == lib.MPM_INTERP_UGIMP:
-        return "ugimp"
-    return f"gauss{int(gauss_n)}"
+    if interp == lib.MPM_INTERP_GAUSS:
+        return f"gauss{int(gauss_n)}"
+    return {v: k for k, v in _PLAIN.items()}[int(interp)]
 
 
 def parse_scheme(name):
@@ -183,7 +185,7 @@ def interp_weights(grid, interp, pos, half, F=None):
     ----------
     grid : Grid
     interp : str
-        "mpm", "ugimp" or "gauss1".."gauss4".
+        "mpm", "ugimp", "gauss1".."gauss4", "bspline2" or "bspline3".
     pos : array_like, shape (n, 2)
         Particle positions [m] (one row per particle).
     half : array_like, shape (n, 2)
@@ -195,7 +197,8 @@ def interp_weights(grid, interp, pos, half, F=None):
     -------
     dict
         ``node_i``, ``node_j`` (int64) and ``w`` [-], ``gx``, ``gy`` [1/m],
-        each shaped (n, K) with K = 4 (mpm), 9 (ugimp) or 4 n^2 (gauss n).
+        each shaped (n, K) with K = 4 (mpm), 9 (ugimp, bspline2), 16
+        (bspline3) or 4 n^2 (gauss n).
         Node indices are those of the box and may be -1 or nx + 1 / ny + 1
         on the padding.  Entries of the same node are not merged.
     """
