@@ -141,8 +141,53 @@ static inline int64_t ref_gimp1(double x, double l, double o, double h, double S
     return i0;
 }
 
+/* Uniform B-spline of degree 2 or 3 centred on a node, of d = (x - x_i) / h
+ * (Steffen, Kirby & Berzins 2008), and its derivative in d, written from the
+ * piecewise definition: quadratic 3/4 - d^2 (|d| < 1/2), (3/2 - |d|)^2 / 2
+ * (|d| < 3/2); cubic 2/3 - d^2 + |d|^3 / 2 (|d| < 1), (2 - |d|)^3 / 6
+ * (|d| < 2); zero beyond. */
+static inline void ref_bspline1(int deg, double d, double *N, double *dN)
+{
+    const double a = fabs(d), sg = d < 0.0 ? -1.0 : 1.0;
+    *N = *dN = 0.0;
+    if (deg == 2) {
+        if (a < 0.5) {
+            *N = 0.75 - d * d;
+            *dN = -2.0 * d;
+        } else if (a < 1.5) {
+            *N = 0.5 * (1.5 - a) * (1.5 - a);
+            *dN = -sg * (1.5 - a);
+        }
+    } else {
+        if (a < 1.0) {
+            *N = 2.0 / 3.0 - d * d + 0.5 * a * a * a;
+            *dN = -2.0 * d + 1.5 * sg * a * a;
+        } else if (a < 2.0) {
+            *N = (2.0 - a) * (2.0 - a) * (2.0 - a) / 6.0;
+            *dN = -0.5 * sg * (2.0 - a) * (2.0 - a);
+        }
+    }
+}
+
+/* The nodes within reach of a B-spline at (x, y): every node two cells
+ * around, those with a non-zero weight as entries. */
+static inline void ref_bspline(ref_sim *R, int64_t p, double x, double y, int deg)
+{
+    const double h = R->g.h;
+    const int64_t i0 = (int64_t)floor((x - R->g.origin[0]) / h);
+    const int64_t j0 = (int64_t)floor((y - R->g.origin[1]) / h);
+    for (int64_t j = j0 - 2; j <= j0 + 3; j++)
+        for (int64_t i = i0 - 2; i <= i0 + 3; i++) {
+            double Nx, dNx, Ny, dNy;
+            ref_bspline1(deg, (x - (R->g.origin[0] + (double)i * h)) / h, &Nx, &dNx);
+            ref_bspline1(deg, (y - (R->g.origin[1] + (double)j * h)) / h, &Ny, &dNy);
+            if (Nx * Ny != 0.0)
+                ref_entry(R, p, i, j, Nx * Ny, dNx * Ny / h, Nx * dNy / h);
+        }
+}
+
 /* The stencil of particle p (seed Eq. 16): MPM hats at x_p; uGIMP over
- * the undeformed domain x_p +- l; Gauss: n x n points x_GP = x_p + F dx0
+ * the undeformed domain x_p +- l; B-splines at x_p; Gauss: n x n points x_GP = x_p + F dx0
  * (Eqs. 17-19), dx0 = (l_x xi_a, l_y xi_b), weights w_a w_b / 4. */
 static inline void ref_stencil(ref_sim *R, int64_t p)
 {
@@ -151,6 +196,8 @@ static inline void ref_stencil(ref_sim *R, int64_t p)
     R->ne[p] = 0;
     if (R->v.interp == MPM_INTERP_MPM) {
         ref_hats(R, p, x, y, 1.0);
+    } else if (R->v.interp == MPM_INTERP_BSPLINE2 || R->v.interp == MPM_INTERP_BSPLINE3) {
+        ref_bspline(R, p, x, y, R->v.interp == MPM_INTERP_BSPLINE2 ? 2 : 3);
     } else if (R->v.interp == MPM_INTERP_UGIMP) {
         double Sx[3], dSx[3], Sy[3], dSy[3];
         const int64_t i0 = ref_gimp1(x, lx, R->g.origin[0], R->g.h, Sx, dSx);

@@ -73,8 +73,10 @@ static void determinism(mpm_ctx *ctx)
 {
     enum { NO = 4608 };
     static double a[4 * NO], b[4 * NO];
-    const int cases[4][2] = {{MPM_INTERP_MPM, 0}, {MPM_INTERP_UGIMP, 0}, {MPM_INTERP_GAUSS, 2}, {MPM_INTERP_GAUSS, 3}};
-    for (int c = 0; c < 4; c++)
+    const int cases[6][2] = {{MPM_INTERP_MPM, 0},      {MPM_INTERP_UGIMP, 0},
+                             {MPM_INTERP_GAUSS, 2},    {MPM_INTERP_GAUSS, 3},
+                             {MPM_INTERP_BSPLINE2, 0}, {MPM_INTERP_BSPLINE3, 0}};
+    for (int c = 0; c < 6; c++)
         for (int sch = 0; sch < 3; sch++) {
             run_block(ctx, cases[c][0], cases[c][1], sch, 1, a, NO);
             run_block(ctx, cases[c][0], cases[c][1], sch, 2, b, NO);
@@ -136,6 +138,8 @@ int main(void)
         translation(ctx, MPM_INTERP_MPM, 0, sch, tol);
         translation(ctx, MPM_INTERP_UGIMP, 0, sch, tol);
         for (int q = 1; q <= 4; q++) translation(ctx, MPM_INTERP_GAUSS, q, sch, tol);
+        translation(ctx, MPM_INTERP_BSPLINE2, 0, sch, tol);
+        translation(ctx, MPM_INTERP_BSPLINE3, 0, sch, tol);
     }
     determinism(ctx);
     errors(ctx);

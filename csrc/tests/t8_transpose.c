@@ -217,6 +217,8 @@ int main(void)
     transpose(ctx, MPM_INTERP_MPM, 0);
     transpose(ctx, MPM_INTERP_UGIMP, 0);
     for (int q = 1; q <= 4; q++) transpose(ctx, MPM_INTERP_GAUSS, q);
+    transpose(ctx, MPM_INTERP_BSPLINE2, 0);
+    transpose(ctx, MPM_INTERP_BSPLINE3, 0);
     mpm_ctx_free(ctx);
     return check_report("t8_transpose");
 }
