@@ -106,20 +106,48 @@ MPM_INLINE void bspline3(double t, double ih, double S[4], double dS[4])
     dS[2] = r * (2.0 - 1.5 * r) * ih;
 }
 
+/* Box sides: the splines of the open interval are cut at the box sides by
+ * folding the one node beyond a side that a particle inside the box can
+ * reach (box index -1, or n + 1 for n cells) onto the side node and its
+ * neighbour, as if its value were extrapolated linearly from them:
+ * v_-1 = 2 v_0 - v_1, i.e. N_0 += 2 N_-1, N_1 -= N_-1 (and dN alike).  The
+ * modified functions keep the partition of unity and the linear
+ * completeness (2 x_0 - x_1 = x_-1), stay non-negative and smooth (C1
+ * quadratic, C2 cubic: sums of the full splines), and interpolate at the
+ * side: N_0 = 1 and every other function is 0 on it.  Quadratic: within
+ * h / 2 of the side they are the linear hats of the side cell, elsewhere
+ * the full splines; cubic: changed within one cell of the side.  So a node
+ * condition on a side (grid.c: the node line of a wall and the nodes
+ * beyond it) holds on the side itself, v = v_0, instead of being smeared
+ * a sixth or an eighth of the neighbour's value onto it, which took the
+ * bar's convergence down to order 1.2 (docs/MEASUREMENTS.md); and a
+ * particle at a slip or fixed wall has no normal velocity (the clamp of
+ * g2p.c stays for round-off).  The padding nodes get zero weights. */
+MPM_INLINE void bspline_sides(int W, int64_t base, int64_t n, double *S, double *dS)
+{
+    if (base == -1) {
+        S[1] += 2.0 * S[0];
+        S[2] -= S[0];
+        dS[1] += 2.0 * dS[0];
+        dS[2] -= dS[0];
+        S[0] = dS[0] = 0.0;
+    }
+    if (base + W - 1 == n + 1) {
+        S[W - 2] += 2.0 * S[W - 1];
+        S[W - 3] -= S[W - 1];
+        dS[W - 2] += 2.0 * dS[W - 1];
+        dS[W - 3] -= dS[W - 1];
+        S[W - 1] = dS[W - 1] = 0.0;
+    }
+}
+
 /* B-spline stencil of a particle at (x, y) with home node (hx, hy): one W x
  * W tensor-product block (W = 3 quadratic, 4 cubic), nodes hx - 1 .. hx + 2
  * at most in each direction (so the reach is fixed: 1 below the home node,
- * 2 above).  The offsets are taken from the home node itself, so the
- * stencil and the binning's home cell cannot disagree by rounding.
- *
- * Box boundaries: the splines are the full ones everywhere; near a wall
- * they reach the padding nodes (MPM_PAD = 2 layers suffice, since a particle
- * inside the box reaches one node beyond the wall at most), and the wall
- * condition is applied, as for every scheme, to the nodes on and beyond the
- * wall (grid.c, bcmask).  So the partition of unity and linear completeness
- * hold up to the wall, and a particle that the interior nodes carry past a
- * slip or fixed wall is put back on it (g2p.c).  Returns 1 if a node falls
- * outside the padded grid. */
+ * 2 above), cut at the box sides (bspline_sides).  The offsets are taken
+ * from the home node itself, so the stencil and the binning's home cell
+ * cannot disagree by rounding.  Returns 1 if a node falls outside the
+ * padded grid. */
 MPM_INLINE int bspline_block(const mpm_grid *g, int W, double x, double y, int64_t hx,
                              int64_t hy, int32_t *node, double *t)
 {
@@ -127,17 +155,25 @@ MPM_INLINE int bspline_block(const mpm_grid *g, int W, double x, double y, int64
     /* position in cells from the home node, in [0, 1) */
     const double a = (x - g->ox) * g->inv_h - (double)(hx - MPM_PAD);
     const double b = (y - g->oy) * g->inv_h - (double)(hy - MPM_PAD);
+    int64_t bx, by; /* first node of the block, box indices */
     if (W == 3) {
         /* the nearest node is hx + 1 for a >= 1/2, else hx */
         const int ua = a >= 0.5, ub = b >= 0.5;
-        node[0] = (int32_t)((hy - 1 + ub) * g->nxn + hx - 1 + ua);
+        bx = hx - MPM_PAD - 1 + ua;
+        by = hy - MPM_PAD - 1 + ub;
         bspline2(a - ua, g->inv_h, t, t + 3);
         bspline2(b - ub, g->inv_h, t + 6, t + 9);
     } else {
-        node[0] = (int32_t)((hy - 1) * g->nxn + hx - 1);
+        bx = hx - MPM_PAD - 1;
+        by = hy - MPM_PAD - 1;
         bspline3(a, g->inv_h, t, t + 4);
         bspline3(b, g->inv_h, t + 8, t + 12);
     }
+    if (bx < 0 || by < 0 || bx + W - 1 > g->nx || by + W - 1 > g->ny) {
+        bspline_sides(W, bx, g->nx, t, t + W);
+        bspline_sides(W, by, g->ny, t + 2 * W, t + 3 * W);
+    }
+    node[0] = (int32_t)((by + MPM_PAD) * g->nxn + bx + MPM_PAD);
     return 0;
 }
 
