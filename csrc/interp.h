@@ -147,9 +147,14 @@ MPM_INLINE void bspline_sides(int W, int64_t base, int64_t n, double *S, double 
  * 2 above), cut at the box sides (bspline_sides).  The offsets are taken
  * from the home node itself, so the stencil and the binning's home cell
  * cannot disagree by rounding.  Returns 1 if a node falls outside the
- * padded grid. */
-MPM_INLINE int bspline_block(const mpm_grid *g, int W, double x, double y, int64_t hx,
-                             int64_t hy, int32_t *node, double *t)
+ * padded grid.  Not inlined: inlined into the binning loop it took the
+ * other schemes' binning 3 instructions per particle longer (register
+ * pressure), while the call costs the B-splines a few per cent of it. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int bspline_block(const mpm_grid *g, int W, double x, double y, int64_t hx, int64_t hy,
+                         int32_t *node, double *t)
 {
     if (!(hx >= 1 && hx + 2 < g->nxn && hy >= 1 && hy + 2 < g->nyn)) return 1;
     /* position in cells from the home node, in [0, 1) */
@@ -205,12 +210,13 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
         gimp3(v - bv, ly, g->inv_h, wbuf + 6, wbuf + 9);
         return 0;
     }
-    case MPM_INTERP_BSPLINE2:
-        return bspline_block(g, 3, x, y, hx, hy, node, wbuf);
-    case MPM_INTERP_BSPLINE3:
-        return bspline_block(g, 4, x, y, hx, hy, node, wbuf);
     case MPM_INTERP_GAUSS:
     default: {
+        /* the B-splines here rather than as cases of their own: two more
+         * cases made the switch a jump table, and MPM's binning pass 4 %
+         * longer (instruction counts) */
+        if (d->interp == MPM_INTERP_BSPLINE2) return bspline_block(g, 3, x, y, hx, hy, node, wbuf);
+        if (d->interp == MPM_INTERP_BSPLINE3) return bspline_block(g, 4, x, y, hx, hy, node, wbuf);
         /* Gauss points x_GP = x_p + F dx0 (seed Eqs. 17-19), dx0 on the
          * initial rectangle of half-sizes (lx, ly); each point adds the
          * four hats of its cell, scaled by its weight (Eq. 16), as one

@@ -18,10 +18,10 @@
     switch ((s)->interp.tp * 1000 + (int)(s)->K) {                \
     case 2004: fn(__VA_ARGS__, 2, 4); break;                      \
     case 3009: fn(__VA_ARGS__, 3, 9); break;                      \
-    case 4016: fn(__VA_ARGS__, 4, 16); break;                     \
     case 2016: fn(__VA_ARGS__, 2, 16); break;                     \
     case 2036: fn(__VA_ARGS__, 2, 36); break;                     \
     case 2064: fn(__VA_ARGS__, 2, 64); break;                     \
+    case 4016: fn(__VA_ARGS__, 4, 16); break;                     \
     default: fn(__VA_ARGS__, 0, (int)(s)->K); break;              \
     }
 
