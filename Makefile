@@ -29,7 +29,7 @@ NOTEBOOKS := $(wildcard verification/notebooks/*.py)
 NB_DEPS := $(wildcard verification/cases/*.py pympm/*.py)
 TESTDIRS := $(wildcard tests verification casestudy benchmarks)
 HTML    := $(patsubst verification/notebooks/%.py,docs/%.html,$(NOTEBOOKS))
-INTERPS := mpm ugimp gauss1 gauss2 gauss3 gauss4
+INTERPS := mpm ugimp gauss1 gauss2 gauss3 gauss4 bspline2 bspline3
 
 .PHONY: all setup gsl venv lib py py-noomp ctest test wheel-check report casestudy bench clean \
         distclean paraview-check sanitize fuzz

@@ -144,19 +144,22 @@ GRIDS = {
     # gauss3/gauss4 with 3 points per cell at 256 cells: 75 s of the bar's
     # 210 s (measured under load 3), dominated by the cheaper schemes
     "bar": [((8, 16, 32, 64, 128), (1, 2, 3), INTERPS, _schemes()),
-            ((256,), (1, 2, 3), INTERPS[:4], _schemes()),
-            ((256,), (1, 2), INTERPS[4:], _schemes())],
+            ((256,), (1, 2, 3), tuple(i for i in INTERPS if i not in ("gauss3", "gauss4")),
+             _schemes()),
+            ((256,), (1, 2), ("gauss3", "gauss4"), _schemes())],
     "column": [((16, 32, 64), (2,), INTERPS, _schemes(pic=False)),
                ((16, 32, 64), (1, 3), INTERP_KINDS, _schemes(pic=False)[:1]),
-               ((128,), (2,), ("mpm", "ugimp", "gauss1"), _schemes(pic=False)[:1])],
+               ((128,), (2,), ("mpm", "ugimp", "gauss1", "bspline2", "bspline3"),
+                _schemes(pic=False)[:1])],
     # h = 0.0125 (uGIMP, MUSL) took 242 s under load 5 and gave 0.0031, more
     # than every coarser run: the slide error does not converge in h here
-    "incline": [((0.1, 0.05, 0.025), (2,), ("mpm", "ugimp", "gauss1", "gauss2"),
+    "incline": [((0.1, 0.05, 0.025), (2,), ("mpm", "ugimp", "gauss1", "gauss2", "bspline2",
+                                            "bspline3"),
                  [("usf", 0.0), ("musl", 0.0)])],
     # n = 16 costs 8 times n = 8 (4x the particles, 2x the steps): uGIMP
     # only, the most accurate scheme at n = 8; n = 32 (about 10 min) is
     # beyond the budget
-    "footing": [((4, 8), (2,), ("mpm", "ugimp", "gauss1", "gauss2"),
+    "footing": [((4, 8), (2,), ("mpm", "ugimp", "gauss1", "gauss2", "bspline2", "bspline3"),
                  [("usf", 0.0), ("musl", 0.0)]),
                 ((16,), (2,), ("ugimp",), [("musl", 0.0)])],
     # gauss1 is MPM bit for bit; h = 0.00625 only with the displacement test

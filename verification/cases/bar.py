@@ -49,7 +49,7 @@ class Params:
     courant: float = 0.2       # c dt / (h / ppc) [-]
     periods: float = 1.0       # simulated time in periods [-]
     samples: int = 20          # error samples per period [-]
-    interp: str = "ugimp"      # "mpm", "ugimp", "gauss1".."gauss4"
+    interp: str = "ugimp"      # "mpm", "ugimp", "gauss1".."gauss4", "bspline2", "bspline3"
     scheme: str = "usf"        # "usf", "usl", "musl"
     pic: float = 0.0           # PIC fraction [-]
     threads: int = 1           # OpenMP threads (the runs are tiny) [-]
@@ -81,6 +81,19 @@ SCHEME_TOL = 5.1e-3
 # pic = 0.05 and -0.44 with pure PIC, for every scheme.  The test asserts
 # the loss exceeds PIC_LOSS at pic = 0.05 (FLIP loses 7e-6).
 PIC_LOSS = 1e-2
+
+# The B-splines ("bspline2", "bspline3"; defaults otherwise), tested in
+# verification/test_bar.py: measured errors at 64 cells 4.12e-3 and 4.62e-3,
+# at 32 cells 1.20e-2 and 1.40e-2, fitted orders 1.62 and 1.67 over 16..64
+# cells.  Not the order 2 of the literature: the error sits in the first
+# cell at each fixed end (O(h) particle velocities there under FLIP, as for
+# uGIMP, ~h^1.5 in L2), and from 128 cells on the quadratic spline's
+# grid-crossing noise (C1 splines; particles travel 0.4 h at 128 cells) adds
+# a floor near 2e-3 (docs/MEASUREMENTS.md).  BSPLINE_TOL is the 64-cell
+# value plus 15 % (round-off margin as TOL's); BSPLINE_ORDER fails if the
+# order between 32 and 64 cells (measured 1.54, 1.60) drops to first order.
+BSPLINE_TOL = {"bspline2": 4.7e-3, "bspline3": 5.3e-3}
+BSPLINE_ORDER = 1.4
 
 
 @dataclass

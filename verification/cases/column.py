@@ -71,7 +71,7 @@ class Params:
     damping: float = 0.5       # Cundall damping coefficient while settling [-]
     max_steps: int = 50000     # settle step limit [-]
     every: int = 20            # settle test / speed sample interval [steps]
-    interp: str = "ugimp"      # "mpm", "ugimp", "gauss1".."gauss4"
+    interp: str = "ugimp"      # "mpm", "ugimp", "gauss1".."gauss4", "bspline2", "bspline3"
     scheme: str = "usf"        # "usf", "usl", "musl"
     mass_tol: float = 1e-3     # light-node threshold (fraction of mean particle mass) [-]
     threads: int = 1           # OpenMP threads (the runs are tiny) [-]
@@ -106,6 +106,17 @@ SPEED_TOL = 1.0
 # weight, l = (7.837 E' I / q)^(1/3) with E' = E / (1 - nu^2), I = b^3 / 12 and
 # q = rho g b, is 5.9 m here (Greenhill's column).  A 2.3 m wide column
 # (critical height 12 m) stays up over the same 60000 steps.
+
+# The B-splines, tested in verification/test_column.py.  Stiff variant at
+# 32 cells: measured 0.122 % (bspline2) and 0.104 % (bspline3) against
+# uGIMP's first-order 1.35 %; BSPLINE_STIFF_TOL is 0.15 %.  The default
+# (soft) column at 64 cells: 0.78 % / 0.62 % at settle_tol = 1e-6, where the
+# error is the unfinished settling, not the discretisation: at settle_tol =
+# 1e-10 (200000 steps, kinetic/strain still above it) bspline2 gives
+# 0.079 % and bspline3 0.102 % (docs/MEASUREMENTS.md), so the 0.1 %
+# is reached by bspline2 at 64 cells; BSPLINE_SETTLED_TOL asserts it (slow).
+BSPLINE_STIFF_TOL = 1.5e-3
+BSPLINE_SETTLED_TOL = 1.0e-3
 
 
 @dataclass

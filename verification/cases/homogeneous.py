@@ -139,10 +139,28 @@ def force_body(params, interp, stretch, offset):
     sim.map()
     f = np.asarray(sim.grid_field("fint"))
     gx, gy = sim.grid_nodes()
-    ix = (gx - 1.5 * h >= x_left - 1e-12) & (gx + 1.5 * h <= x_right + 1e-12)
-    iy = (gy - 1.5 * h >= y_low - 1e-12) & (gy + 1.5 * h <= y_low + p.cells_y * h + 1e-12)
+    r = reach(interp) * h
+    ix = (gx - r >= x_left - 1e-12) & (gx + r <= x_right + 1e-12)
+    iy = (gy - r >= y_low - 1e-12) & (gy + r <= y_low + p.cells_y * h + 1e-12)
     fi = f[iy][:, ix]
     return float(np.max(np.hypot(fi[..., 0], fi[..., 1])) / (p.sigma * h))
+
+
+def reach(interp):
+    """Support half-width of a node's function in cells: the interior nodes
+    measured are those whose support lies inside the body (2 for the cubic
+    B-spline, 3/2 for the others)."""
+    return 2.0 if interp == "bspline3" else 1.5
+
+
+def _dN_bspline(d, h, degree):
+    """1D uniform B-spline gradient dN/dx of degree 2 or 3 centred on the node
+    (Steffen, Kirby & Berzins 2008), d = x_p - x_i."""
+    u, s = np.abs(d) / h, np.sign(d)
+    if degree == 2:
+        return np.where(u < 0.5, -2.0 * u, np.where(u < 1.5, -(1.5 - u), 0.0)) * s / h
+    return np.where(u < 1.0, -2.0 * u + 1.5 * u * u,
+                    np.where(u < 2.0, -0.5 * (2.0 - u) ** 2, 0.0)) * s / h
 
 
 def force_sweep(params, interp, stretch):
@@ -168,7 +186,8 @@ def force_1d(params, interp, stretch):
 
     f_i = -sigma sum_p V_p dN_ip, V_p = stretch h / 2; "mpm" and "gaussN"
     (N Gauss-Legendre points at x_p + stretch (h/4) xi, weights w / 2, on
-    linear hats; gauss1 = mpm) and "ugimp" (l_p = h / 4 fixed).
+    linear hats; gauss1 = mpm), "ugimp" (l_p = h / 4 fixed) and
+    "bspline2", "bspline3" (the splines at x_p).
     """
     p = params
     h = p.h
@@ -180,10 +199,13 @@ def force_1d(params, interp, stretch):
         xr = xl + nxp * V
         xp = xl + (np.arange(nxp) + 0.5) * V
         nodes = np.arange(int(xr / h) + 3) * h
-        nodes = nodes[(nodes - 1.5 * h >= xl - 1e-12) & (nodes + 1.5 * h <= xr + 1e-12)]
+        r = reach(interp) * h
+        nodes = nodes[(nodes - r >= xl - 1e-12) & (nodes + r <= xr + 1e-12)]
         d = xp[None, :] - nodes[:, None]
         if interp == "ugimp":
             f = -V * _dS_ugimp(d, h, h / 4).sum(axis=1)
+        elif interp.startswith("bspline"):
+            f = -V * _dN_bspline(d, h, int(interp[-1])).sum(axis=1)
         else:
             n = 1 if interp == "mpm" else int(interp[5:])
             xi, w = np.polynomial.legendre.leggauss(n)
