@@ -25,8 +25,12 @@ def parse_interp(name):
     "mpm" (bilinear hats), "ugimp" (undeformed GIMP), "gauss1".."gauss4"
     (n x n Gauss points mapped by F), "bspline2" and "bspline3" (quadratic
     and cubic uniform B-splines on 3 x 3 and 4 x 4 nodes, Steffen, Kirby &
-    Berzins 2008; the full splines up to the box walls, whose condition
-    applies to the nodes on and beyond each wall).
+    Berzins 2008).  At the box sides the B-splines are cut: the node beyond
+    a side is folded onto the side node and its neighbour (its value
+    extrapolated linearly from them), which keeps the partition of unity
+    and linear completeness and makes the side node interpolate on the
+    side, so a wall condition holds on the wall (docs/DEVELOPMENT.md).
+    B-splines ignore the particle half-sizes.
     """
     if isinstance(name, str) and name in _PLAIN:
         return _PLAIN[name], 0
