@@ -169,21 +169,43 @@ static inline void ref_bspline1(int deg, double d, double *N, double *dN)
     }
 }
 
-/* The nodes within reach of a B-spline at (x, y): every node two cells
- * around, those with a non-zero weight as entries. */
+/* 1D B-spline weights of the nodes i0 - 2 .. i0 + 3 (i0 the cell of x) on a
+ * box of n cells, cut at the sides: the weight of node -1 (n + 1) goes
+ * twice to node 0 (n) and negated to node 1 (n - 1), the value of the
+ * outer node being extrapolated linearly from the two (interp.h); nodes
+ * -2 and n + 2 are never reached from inside the box. */
+static inline int64_t ref_bspline_1d(int deg, double x, double o, double h, int64_t n,
+                                     double S[6], double dS[6])
+{
+    const int64_t i0 = (int64_t)floor((x - o) / h) - 2;
+    for (int k = 0; k < 6; k++)
+        ref_bspline1(deg, (x - (o + (double)(i0 + k) * h)) / h, &S[k], &dS[k]);
+    for (int k = 0; k < 6; k++) {
+        const int64_t i = i0 + k;
+        const int sgn = i == -1 ? 1 : i == n + 1 ? -1 : 0; /* direction into the box */
+        if (!sgn || (S[k] == 0.0 && dS[k] == 0.0)) continue;
+        S[k + sgn] += 2.0 * S[k];
+        S[k + 2 * sgn] -= S[k];
+        dS[k + sgn] += 2.0 * dS[k];
+        dS[k + 2 * sgn] -= dS[k];
+        S[k] = dS[k] = 0.0;
+    }
+    return i0;
+}
+
+/* The B-spline stencil at (x, y): every node two cells around, those with a
+ * non-zero weight as entries. */
 static inline void ref_bspline(ref_sim *R, int64_t p, double x, double y, int deg)
 {
     const double h = R->g.h;
-    const int64_t i0 = (int64_t)floor((x - R->g.origin[0]) / h);
-    const int64_t j0 = (int64_t)floor((y - R->g.origin[1]) / h);
-    for (int64_t j = j0 - 2; j <= j0 + 3; j++)
-        for (int64_t i = i0 - 2; i <= i0 + 3; i++) {
-            double Nx, dNx, Ny, dNy;
-            ref_bspline1(deg, (x - (R->g.origin[0] + (double)i * h)) / h, &Nx, &dNx);
-            ref_bspline1(deg, (y - (R->g.origin[1] + (double)j * h)) / h, &Ny, &dNy);
-            if (Nx * Ny != 0.0)
-                ref_entry(R, p, i, j, Nx * Ny, dNx * Ny / h, Nx * dNy / h);
-        }
+    double Sx[6], dSx[6], Sy[6], dSy[6];
+    const int64_t i0 = ref_bspline_1d(deg, x, R->g.origin[0], h, R->g.nx, Sx, dSx);
+    const int64_t j0 = ref_bspline_1d(deg, y, R->g.origin[1], h, R->g.ny, Sy, dSy);
+    for (int b = 0; b < 6; b++)
+        for (int a = 0; a < 6; a++)
+            if (Sx[a] * Sy[b] != 0.0 || dSx[a] * Sy[b] != 0.0 || Sx[a] * dSy[b] != 0.0)
+                ref_entry(R, p, i0 + a, j0 + b, Sx[a] * Sy[b], dSx[a] * Sy[b] / h,
+                          Sx[a] * dSy[b] / h);
 }
 
 /* The stencil of particle p (seed Eq. 16): MPM hats at x_p; uGIMP over
