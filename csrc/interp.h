@@ -66,6 +66,122 @@ MPM_INLINE void gimp3(double xi, double l, double ih, double S[3], double dS[3])
     }
 }
 
+/* Uniform B-splines centred on the nodes (Steffen, Kirby & Berzins 2008,
+ * "Analysis and reduction of quadrature errors in the material point
+ * method", IJNME 76: the quadratic and cubic bases), 1D factors of one
+ * particle.  With d = (x_p - x_i) / h the distance to node i in cells,
+ *   quadratic: N(d) = 3/4 - d^2 for |d| < 1/2, (3/2 - |d|)^2 / 2 for
+ *              1/2 <= |d| < 3/2 (support 3 cells, C1);
+ *   cubic:     N(d) = 2/3 - d^2 + |d|^3 / 2 for |d| < 1, (2 - |d|)^3 / 6 for
+ *              1 <= |d| < 2 (support 4 cells, C2);
+ * dN/dx = N'(d) / h.  Both reproduce constant and linear fields on any
+ * node set they cover (sum N_i = 1, sum N_i x_i = x_p). */
+
+/* Quadratic: the three nodes base .. base + 2 around the node nearest to
+ * the particle, s = d to the middle one in [-1/2, 1/2]. */
+MPM_INLINE void bspline2(double s, double ih, double S[3], double dS[3])
+{
+    const double a = 0.5 - s, b = 0.5 + s;
+    S[0] = 0.5 * a * a;
+    S[2] = 0.5 * b * b;
+    S[1] = 0.75 - s * s;
+    dS[0] = -a * ih;
+    dS[2] = b * ih;
+    dS[1] = -2.0 * s * ih;
+}
+
+/* Cubic: the four nodes base .. base + 3, t = d to node base + 1 in [0, 1)
+ * (the particle lies in the cell of nodes base + 1, base + 2); r = 1 - t,
+ * and the outer pair mirrors the inner pair (t <-> r). */
+MPM_INLINE void bspline3(double t, double ih, double S[4], double dS[4])
+{
+    const double r = 1.0 - t, t2 = t * t, r2 = r * r, c = 1.0 / 6.0;
+    S[0] = c * r2 * r;
+    S[3] = c * t2 * t;
+    S[1] = 2.0 / 3.0 - 0.5 * t2 * (1.0 + r);
+    S[2] = 2.0 / 3.0 - 0.5 * r2 * (1.0 + t);
+    dS[0] = -0.5 * r2 * ih;
+    dS[3] = 0.5 * t2 * ih;
+    dS[1] = -t * (2.0 - 1.5 * t) * ih;
+    dS[2] = r * (2.0 - 1.5 * r) * ih;
+}
+
+/* Box sides: the splines of the open interval are cut at the box sides by
+ * folding the one node beyond a side that a particle inside the box can
+ * reach (box index -1, or n + 1 for n cells) onto the side node and its
+ * neighbour, as if its value were extrapolated linearly from them:
+ * v_-1 = 2 v_0 - v_1, i.e. N_0 += 2 N_-1, N_1 -= N_-1 (and dN alike).  The
+ * modified functions keep the partition of unity and the linear
+ * completeness (2 x_0 - x_1 = x_-1), stay non-negative and smooth (C1
+ * quadratic, C2 cubic: sums of the full splines), and interpolate at the
+ * side: N_0 = 1 and every other function is 0 on it.  Quadratic: within
+ * h / 2 of the side they are the linear hats of the side cell, elsewhere
+ * the full splines; cubic: changed within one cell of the side.  So a node
+ * condition on a side (grid.c: the node line of a wall and the nodes
+ * beyond it) holds on the side itself, v = v_0, instead of being smeared
+ * a sixth or an eighth of the neighbour's value onto it, which took the
+ * bar's convergence down to order 1.2 (docs/MEASUREMENTS.md); and a
+ * particle at a slip or fixed wall has no normal velocity (the clamp of
+ * g2p.c stays for round-off).  The padding nodes get zero weights. */
+MPM_INLINE void bspline_sides(int W, int64_t base, int64_t n, double *S, double *dS)
+{
+    if (base == -1) {
+        S[1] += 2.0 * S[0];
+        S[2] -= S[0];
+        dS[1] += 2.0 * dS[0];
+        dS[2] -= dS[0];
+        S[0] = dS[0] = 0.0;
+    }
+    if (base + W - 1 == n + 1) {
+        S[W - 2] += 2.0 * S[W - 1];
+        S[W - 3] -= S[W - 1];
+        dS[W - 2] += 2.0 * dS[W - 1];
+        dS[W - 3] -= dS[W - 1];
+        S[W - 1] = dS[W - 1] = 0.0;
+    }
+}
+
+/* B-spline stencil of a particle at (x, y) with home node (hx, hy): one W x
+ * W tensor-product block (W = 3 quadratic, 4 cubic), nodes hx - 1 .. hx + 2
+ * at most in each direction (so the reach is fixed: 1 below the home node,
+ * 2 above), cut at the box sides (bspline_sides).  The offsets are taken
+ * from the home node itself, so the stencil and the binning's home cell
+ * cannot disagree by rounding.  Returns 1 if a node falls outside the
+ * padded grid.  Not inlined: inlined into the binning loop it took the
+ * other schemes' binning 3 instructions per particle longer (register
+ * pressure), while the call costs the B-splines a few per cent of it. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int bspline_block(const mpm_grid *g, int W, double x, double y, int64_t hx, int64_t hy,
+                         int32_t *node, double *t)
+{
+    if (!(hx >= 1 && hx + 2 < g->nxn && hy >= 1 && hy + 2 < g->nyn)) return 1;
+    /* position in cells from the home node, in [0, 1) */
+    const double a = (x - g->ox) * g->inv_h - (double)(hx - MPM_PAD);
+    const double b = (y - g->oy) * g->inv_h - (double)(hy - MPM_PAD);
+    int64_t bx, by; /* first node of the block, box indices */
+    if (W == 3) {
+        /* the nearest node is hx + 1 for a >= 1/2, else hx */
+        const int ua = a >= 0.5, ub = b >= 0.5;
+        bx = hx - MPM_PAD - 1 + ua;
+        by = hy - MPM_PAD - 1 + ub;
+        bspline2(a - ua, g->inv_h, t, t + 3);
+        bspline2(b - ub, g->inv_h, t + 6, t + 9);
+    } else {
+        bx = hx - MPM_PAD - 1;
+        by = hy - MPM_PAD - 1;
+        bspline3(a, g->inv_h, t, t + 4);
+        bspline3(b, g->inv_h, t + 8, t + 12);
+    }
+    if (bx < 0 || by < 0 || bx + W - 1 > g->nx || by + W - 1 > g->ny) {
+        bspline_sides(W, bx, g->nx, t, t + W);
+        bspline_sides(W, by, g->ny, t + 2 * W, t + 3 * W);
+    }
+    node[0] = (int32_t)((by + MPM_PAD) * g->nxn + bx + MPM_PAD);
+    return 0;
+}
+
 /* Fill the stencil of one particle whose home cell has lower-left node
  * (hx, hy) (padded indices): node[] and wbuf[] in the layout of interp.tp
  * (see mpm_sim).  Returns 0, or 1 if a node falls outside the padded grid.
@@ -96,6 +212,11 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
     }
     case MPM_INTERP_GAUSS:
     default: {
+        /* the B-splines here rather than as cases of their own: two more
+         * cases made the switch a jump table, and MPM's binning pass 4 %
+         * longer (instruction counts) */
+        if (d->interp == MPM_INTERP_BSPLINE2) return bspline_block(g, 3, x, y, hx, hy, node, wbuf);
+        if (d->interp == MPM_INTERP_BSPLINE3) return bspline_block(g, 4, x, y, hx, hy, node, wbuf);
         /* Gauss points x_GP = x_p + F dx0 (seed Eqs. 17-19), dx0 on the
          * initial rectangle of half-sizes (lx, ly); each point adds the
          * four hats of its cell, scaled by its weight (Eq. 16), as one

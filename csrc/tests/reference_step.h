@@ -141,8 +141,75 @@ static inline int64_t ref_gimp1(double x, double l, double o, double h, double S
     return i0;
 }
 
+/* Uniform B-spline of degree 2 or 3 centred on a node, of d = (x - x_i) / h
+ * (Steffen, Kirby & Berzins 2008), and its derivative in d, written from the
+ * piecewise definition: quadratic 3/4 - d^2 (|d| < 1/2), (3/2 - |d|)^2 / 2
+ * (|d| < 3/2); cubic 2/3 - d^2 + |d|^3 / 2 (|d| < 1), (2 - |d|)^3 / 6
+ * (|d| < 2); zero beyond. */
+static inline void ref_bspline1(int deg, double d, double *N, double *dN)
+{
+    const double a = fabs(d), sg = d < 0.0 ? -1.0 : 1.0;
+    *N = *dN = 0.0;
+    if (deg == 2) {
+        if (a < 0.5) {
+            *N = 0.75 - d * d;
+            *dN = -2.0 * d;
+        } else if (a < 1.5) {
+            *N = 0.5 * (1.5 - a) * (1.5 - a);
+            *dN = -sg * (1.5 - a);
+        }
+    } else {
+        if (a < 1.0) {
+            *N = 2.0 / 3.0 - d * d + 0.5 * a * a * a;
+            *dN = -2.0 * d + 1.5 * sg * a * a;
+        } else if (a < 2.0) {
+            *N = (2.0 - a) * (2.0 - a) * (2.0 - a) / 6.0;
+            *dN = -0.5 * sg * (2.0 - a) * (2.0 - a);
+        }
+    }
+}
+
+/* 1D B-spline weights of the nodes i0 - 2 .. i0 + 3 (i0 the cell of x) on a
+ * box of n cells, cut at the sides: the weight of node -1 (n + 1) goes
+ * twice to node 0 (n) and negated to node 1 (n - 1), the value of the
+ * outer node being extrapolated linearly from the two (interp.h); nodes
+ * -2 and n + 2 are never reached from inside the box. */
+static inline int64_t ref_bspline_1d(int deg, double x, double o, double h, int64_t n,
+                                     double S[6], double dS[6])
+{
+    const int64_t i0 = (int64_t)floor((x - o) / h) - 2;
+    for (int k = 0; k < 6; k++)
+        ref_bspline1(deg, (x - (o + (double)(i0 + k) * h)) / h, &S[k], &dS[k]);
+    for (int k = 0; k < 6; k++) {
+        const int64_t i = i0 + k;
+        const int sgn = i == -1 ? 1 : i == n + 1 ? -1 : 0; /* direction into the box */
+        if (!sgn || (S[k] == 0.0 && dS[k] == 0.0)) continue;
+        S[k + sgn] += 2.0 * S[k];
+        S[k + 2 * sgn] -= S[k];
+        dS[k + sgn] += 2.0 * dS[k];
+        dS[k + 2 * sgn] -= dS[k];
+        S[k] = dS[k] = 0.0;
+    }
+    return i0;
+}
+
+/* The B-spline stencil at (x, y): every node two cells around, those with a
+ * non-zero weight as entries. */
+static inline void ref_bspline(ref_sim *R, int64_t p, double x, double y, int deg)
+{
+    const double h = R->g.h;
+    double Sx[6], dSx[6], Sy[6], dSy[6];
+    const int64_t i0 = ref_bspline_1d(deg, x, R->g.origin[0], h, R->g.nx, Sx, dSx);
+    const int64_t j0 = ref_bspline_1d(deg, y, R->g.origin[1], h, R->g.ny, Sy, dSy);
+    for (int b = 0; b < 6; b++)
+        for (int a = 0; a < 6; a++)
+            if (Sx[a] * Sy[b] != 0.0 || dSx[a] * Sy[b] != 0.0 || Sx[a] * dSy[b] != 0.0)
+                ref_entry(R, p, i0 + a, j0 + b, Sx[a] * Sy[b], dSx[a] * Sy[b] / h,
+                          Sx[a] * dSy[b] / h);
+}
+
 /* The stencil of particle p (seed Eq. 16): MPM hats at x_p; uGIMP over
- * the undeformed domain x_p +- l; Gauss: n x n points x_GP = x_p + F dx0
+ * the undeformed domain x_p +- l; B-splines at x_p; Gauss: n x n points x_GP = x_p + F dx0
  * (Eqs. 17-19), dx0 = (l_x xi_a, l_y xi_b), weights w_a w_b / 4. */
 static inline void ref_stencil(ref_sim *R, int64_t p)
 {
@@ -151,6 +218,8 @@ static inline void ref_stencil(ref_sim *R, int64_t p)
     R->ne[p] = 0;
     if (R->v.interp == MPM_INTERP_MPM) {
         ref_hats(R, p, x, y, 1.0);
+    } else if (R->v.interp == MPM_INTERP_BSPLINE2 || R->v.interp == MPM_INTERP_BSPLINE3) {
+        ref_bspline(R, p, x, y, R->v.interp == MPM_INTERP_BSPLINE2 ? 2 : 3);
     } else if (R->v.interp == MPM_INTERP_UGIMP) {
         double Sx[3], dSx[3], Sy[3], dSy[3];
         const int64_t i0 = ref_gimp1(x, lx, R->g.origin[0], R->g.h, Sx, dSx);
