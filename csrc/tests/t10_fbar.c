@@ -145,5 +145,5 @@ int main(void)
         for (int sch = 0; sch < 3; sch++) one_step_properties(ctx, cases[c][0], cases[c][1], sch);
     determinism(ctx);
     mpm_ctx_free(ctx);
-    return check_report("t9_fbar");
+    return check_report("t10_fbar");
 }
