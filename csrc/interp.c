@@ -19,6 +19,7 @@ int64_t mpm_interp_entries(int interp, int gauss_n)
     case MPM_INTERP_UGIMP: return 9;
     case MPM_INTERP_BSPLINE2: return 9;
     case MPM_INTERP_BSPLINE3: return 16;
+    case MPM_INTERP_CPDI: return 16; /* the 2 x 2 hats of each of the four corners */
     case MPM_INTERP_GAUSS:
         return (gauss_n >= 1 && gauss_n <= MPM_MAX_GAUSS) ? 4 * gauss_n * gauss_n : -1;
     default: return -1;
@@ -27,9 +28,9 @@ int64_t mpm_interp_entries(int interp, int gauss_n)
 
 mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gauss_n)
 {
-    MPM_CHECK(ctx, interp >= MPM_INTERP_MPM && interp <= MPM_INTERP_BSPLINE3, MPM_EINVAL,
+    MPM_CHECK(ctx, interp >= MPM_INTERP_MPM && interp <= MPM_INTERP_CPDI, MPM_EINVAL,
               "interpolation %d is not one of mpm (0), ugimp (1), gauss (2), bspline2 (3), "
-              "bspline3 (4)", interp);
+              "bspline3 (4), cpdi (5)", interp);
     if (interp == MPM_INTERP_GAUSS)
         MPM_CHECK(ctx, gauss_n >= 1 && gauss_n <= MPM_MAX_GAUSS, MPM_EINVAL,
                   "gauss_n = %d: the Gauss scheme takes 1 to %d points per direction",
@@ -38,11 +39,13 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
     d->gauss_n = interp == MPM_INTERP_GAUSS ? gauss_n : 0;
     d->K = mpm_interp_entries(interp, gauss_n);
     d->ngp = 0;
-    /* every scheme is a sum of tensor-product blocks: MPM one 2 x 2 block,
-     * uGIMP and quadratic B-splines one 3 x 3, cubic B-splines one 4 x 4,
-     * Gauss one 2 x 2 block (the hats of the point's cell) per point */
+    /* tensor-product blocks: MPM one 2 x 2 block, uGIMP and quadratic
+     * B-splines one 3 x 3, cubic B-splines one 4 x 4, Gauss one 2 x 2 block
+     * (the hats of the point's cell) per point; CPDI general entries (its
+     * gradients are corner values times corner vectors, not products) */
     d->tp = interp == MPM_INTERP_UGIMP || interp == MPM_INTERP_BSPLINE2 ? 3
             : interp == MPM_INTERP_BSPLINE3                           ? 4
+            : interp == MPM_INTERP_CPDI                               ? 0
                                                                       : 2;
     d->nb = interp == MPM_INTERP_GAUSS ? gauss_n * gauss_n : 1;
     d->ni = d->tp ? d->nb : d->K;
@@ -57,6 +60,8 @@ mpm_status mpm_interp_setup(mpm_ctx *ctx, mpm_interp_def *d, int interp, int gau
     } else if (interp == MPM_INTERP_BSPLINE2 || interp == MPM_INTERP_BSPLINE3) {
         d->reach_lo = 1;  /* nodes home - 1 .. home + 2, placed from the home node (interp.h) */
         d->reach_hi = 2;
+    } else if (interp == MPM_INTERP_CPDI) {
+        d->reach_lo = d->reach_hi = -1; /* the corners' cells: measured each step */
     } else {
         /* depends on F: measured each step; one point sits at the particle
          * and reaches as MPM does */

@@ -182,6 +182,75 @@ static int bspline_block(const mpm_grid *g, int W, double x, double y, int64_t h
     return 0;
 }
 
+/* Raise reach[] (lo x, hi x, lo y, hi y, in nodes from the home node
+ * (hx, hy), padded indices) to cover the cells u0..u1 x v0..v1 (unpadded
+ * cell indices as doubles) of a stencil whose reach depends on F. */
+MPM_INLINE void raise_reach(int reach[4], int64_t hx, int64_t hy, double u0, double u1,
+                            double v0, double v1)
+{
+    const int lo_x = (int)(hx - MPM_PAD - (int64_t)u0), hi_x = (int)((int64_t)u1 + 1 + MPM_PAD - hx);
+    const int lo_y = (int)(hy - MPM_PAD - (int64_t)v0), hi_y = (int)((int64_t)v1 + 1 + MPM_PAD - hy);
+    if (lo_x > reach[0]) reach[0] = lo_x;
+    if (hi_x > reach[1]) reach[1] = hi_x;
+    if (lo_y > reach[2]) reach[2] = lo_y;
+    if (hi_y > reach[3]) reach[3] = hi_y;
+}
+
+/* CPDI (Sadeghirad, Brannon & Burghardt 2011, "A convected particle domain
+ * interpolation technique to extend applicability of the material point
+ * method for problems involving massive deformations", IJNME 86): the
+ * domain is the parallelogram x_p +- r1 +- r2 with r1 = F (lx, 0) and
+ * r2 = F (0, ly), and the hats N_i are replaced over it by their linear
+ * interpolation between the four corners x_c.  Then
+ *   N_ip  = (1/4) sum_c N_i(x_c),
+ *   dN_ip = (1/A) sum_c N_i(x_c) q_c   (divergence theorem over the
+ *           parallelogram, A = 4 lx ly det F its area),
+ * with q_c = (1/2) (x_{c+1} - x_{c-1}) rotated by -90 degrees, the corners
+ * numbered counter-clockwise.  Neighbouring domains of a homogeneous
+ * deformation share their edges and the corner values on them, so the
+ * internal forces of a uniform stress cancel at every interior node, on
+ * any grid (verification case homogeneous).  Four general entries per
+ * corner (the hats of the corner's cell): node[16], and wbuf = N[16],
+ * dN/dx[16], dN/dy[16].  Returns 1 if a corner's cell is outside the
+ * padded grid. */
+MPM_INLINE int cpdi_fill(const mpm_grid *g, double x, double y, double lx, double ly,
+                         const double F[4], int64_t hx, int64_t hy, int32_t *node, double *wbuf,
+                         int reach[4])
+{
+    const double r1x = F[0] * lx, r1y = F[2] * lx, r2x = F[1] * ly, r2y = F[3] * ly;
+    const double cx[4] = {-r1x - r2x, r1x - r2x, r1x + r2x, r2x - r1x};
+    const double cy[4] = {-r1y - r2y, r1y - r2y, r1y + r2y, r2y - r1y};
+    const double ia = 1.0 / (4.0 * (r1x * r2y - r1y * r2x));
+    /* q_c / A: corner 0 and 2 along +-(r1 - r2), corner 1 and 3 along +-(r1 + r2) */
+    const double q1x = (r1y - r2y) * ia, q1y = (r2x - r1x) * ia;
+    const double q2x = (r1y + r2y) * ia, q2y = -(r1x + r2x) * ia;
+    const double qx[4] = {q1x, q2x, -q1x, -q2x}, qy[4] = {q1y, q2y, -q1y, -q2y};
+    const double umax = (double)(g->nxn - 2 - MPM_PAD), vmax = (double)(g->nyn - 2 - MPM_PAD);
+    double *restrict w = wbuf, *restrict gx = wbuf + 16, *restrict gy = wbuf + 32;
+    double u0 = (double)(hx - MPM_PAD), u1 = u0 - 1.0, v0 = (double)(hy - MPM_PAD), v1 = v0 - 1.0;
+    for (int c = 0; c < 4; c++) {
+        const double u = (x + cx[c] - g->ox) * g->inv_h, v = (y + cy[c] - g->oy) * g->inv_h;
+        const double fu = floor(u), fv = floor(v);
+        if (!(fu >= -MPM_PAD && fu <= umax && fv >= -MPM_PAD && fv <= vmax)) return 1;
+        const double a = u - fu, b = v - fv;
+        const double Sx[2] = {1.0 - a, a}, Sy[2] = {1.0 - b, b};
+        const int32_t base = (int32_t)(((int64_t)fv + MPM_PAD) * g->nxn + (int64_t)fu + MPM_PAD);
+        for (int k = 0; k < 4; k++) {
+            const double N = Sx[k & 1] * Sy[k >> 1];
+            node[4 * c + k] = base + (int32_t)((k >> 1) * g->nxn + (k & 1));
+            w[4 * c + k] = 0.25 * N;
+            gx[4 * c + k] = N * qx[c];
+            gy[4 * c + k] = N * qy[c];
+        }
+        u0 = fu < u0 ? fu : u0;
+        u1 = fu > u1 ? fu : u1;
+        v0 = fv < v0 ? fv : v0;
+        v1 = fv > v1 ? fv : v1;
+    }
+    raise_reach(reach, hx, hy, u0, u1, v0, v1);
+    return 0;
+}
+
 /* Fill the stencil of one particle whose home cell has lower-left node
  * (hx, hy) (padded indices): node[] and wbuf[] in the layout of interp.tp
  * (see mpm_sim).  Returns 0, or 1 if a node falls outside the padded grid.
@@ -210,6 +279,8 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
         gimp3(v - bv, ly, g->inv_h, wbuf + 6, wbuf + 9);
         return 0;
     }
+    case MPM_INTERP_CPDI:
+        return cpdi_fill(g, x, y, lx, ly, F, hx, hy, node, wbuf, reach);
     case MPM_INTERP_GAUSS:
     default: {
         /* the B-splines here rather than as cases of their own: two more
@@ -268,12 +339,7 @@ MPM_INLINE int mpm_interp_fill(const mpm_interp_def *d, const mpm_grid *g, doubl
             v0 = cv[q] < v0 ? cv[q] : v0;
             v1 = cv[q] > v1 ? cv[q] : v1;
         }
-        const int lo_x = (int)(hx - MPM_PAD - (int64_t)u0), hi_x = (int)((int64_t)u1 + 1 + MPM_PAD - hx);
-        const int lo_y = (int)(hy - MPM_PAD - (int64_t)v0), hi_y = (int)((int64_t)v1 + 1 + MPM_PAD - hy);
-        if (lo_x > reach[0]) reach[0] = lo_x;
-        if (hi_x > reach[1]) reach[1] = hi_x;
-        if (lo_y > reach[2]) reach[2] = lo_y;
-        if (hi_y > reach[3]) reach[3] = hi_y;
+        raise_reach(reach, hx, hy, u0, u1, v0, v1);
         return 0;
     }
     }

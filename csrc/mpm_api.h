@@ -30,7 +30,8 @@ typedef enum {
     MPM_INTERP_UGIMP = 1,  /* analytic GIMP weights, undeformed domain (Bardenhagen & Kober 2004) */
     MPM_INTERP_GAUSS = 2,  /* n x n Gauss points mapped by F into the domain (seed Eqs. 15-19) */
     MPM_INTERP_BSPLINE2 = 3, /* quadratic uniform B-splines, 3 x 3 nodes (Steffen et al. 2008) */
-    MPM_INTERP_BSPLINE3 = 4  /* cubic uniform B-splines, 4 x 4 nodes (Steffen et al. 2008) */
+    MPM_INTERP_BSPLINE3 = 4, /* cubic uniform B-splines, 4 x 4 nodes (Steffen et al. 2008) */
+    MPM_INTERP_CPDI = 5    /* convected parallelogram domain from F (Sadeghirad et al. 2011) */
 } mpm_interp;
 
 typedef enum {
@@ -275,7 +276,7 @@ void mpm_sim_timing_reset(mpm_sim *sim);
 
 /* ------------------------------------------------------------ interpolation */
 /* Number of stencil entries per particle for a scheme (4 for MPM, 9 for
- * uGIMP and quadratic B-splines, 16 for cubic B-splines, 4 n^2 for Gauss),
+ * uGIMP and quadratic B-splines, 16 for cubic B-splines and CPDI, 4 n^2 for Gauss),
  * or -1 for an invalid scheme. */
 int64_t mpm_interp_entries(int interp, int gauss_n);
 

@@ -12,10 +12,11 @@ BC_NAMES = {"free": lib.MPM_BC_FREE, "fixed": lib.MPM_BC_FIXED, "slip": lib.MPM_
 SIDES = {"xmin": lib.MPM_SIDE_XMIN, "xmax": lib.MPM_SIDE_XMAX,
          "ymin": lib.MPM_SIDE_YMIN, "ymax": lib.MPM_SIDE_YMAX}
 SIDE_ALIASES = {"left": "xmin", "right": "xmax", "bottom": "ymin", "top": "ymax"}
-INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4", "bspline2", "bspline3")
+INTERPS = ("mpm", "ugimp", "gauss1", "gauss2", "gauss3", "gauss4", "bspline2", "bspline3", "cpdi")
 #: name -> mpm_interp of the schemes without a parameter
 _PLAIN = {"mpm": lib.MPM_INTERP_MPM, "ugimp": lib.MPM_INTERP_UGIMP,
-          "bspline2": lib.MPM_INTERP_BSPLINE2, "bspline3": lib.MPM_INTERP_BSPLINE3}
+          "bspline2": lib.MPM_INTERP_BSPLINE2, "bspline3": lib.MPM_INTERP_BSPLINE3,
+          "cpdi": lib.MPM_INTERP_CPDI}
 SCHEMES = {"usf": lib.MPM_USF, "usl": lib.MPM_USL, "musl": lib.MPM_MUSL}
 
 
@@ -31,6 +32,9 @@ def parse_interp(name):
     and linear completeness and makes the side node interpolate on the
     side, so a wall condition holds on the wall (docs/DEVELOPMENT.md).
     B-splines ignore the particle half-sizes.
+    "cpdi": the hats averaged over the parallelogram domain x_p +- F (lx, 0)
+    +- F (0, ly) through its four corners (Sadeghirad, Brannon & Burghardt
+    2011): exact internal forces of a homogeneous deformation on any grid.
     """
     if isinstance(name, str) and name in _PLAIN:
         return _PLAIN[name], 0
@@ -202,7 +206,7 @@ def interp_weights(grid, interp, pos, half, F=None):
     dict
         ``node_i``, ``node_j`` (int64) and ``w`` [-], ``gx``, ``gy`` [1/m],
         each shaped (n, K) with K = 4 (mpm), 9 (ugimp, bspline2), 16
-        (bspline3) or 4 n^2 (gauss n).
+        (bspline3, cpdi) or 4 n^2 (gauss n).
         Node indices are those of the box and may be -1 or nx + 1 / ny + 1
         on the padding.  Entries of the same node are not merged.
     """

@@ -208,6 +208,42 @@ static inline void ref_bspline(ref_sim *R, int64_t p, double x, double y, int de
                           Sx[a] * dSy[b] / h);
 }
 
+/* CPDI (Sadeghirad, Brannon & Burghardt 2011) written from the divergence
+ * theorem over the parallelogram with corners x_c = x_p + F (+-lx, +-ly),
+ * counter-clockwise: the hats interpolated linearly between the corners,
+ * S_i = mean of N_i(x_c), grad S_i = (1/A) sum over the edges (a, b) of
+ * (N_i(x_a) + N_i(x_b)) / 2 times the edge's outward normal (dy, -dx), A the
+ * shoelace area.  One entry per corner, node and edge end. */
+static inline void ref_cpdi(ref_sim *R, int64_t p, double x, double y, double lx, double ly)
+{
+    const int64_t n = R->n;
+    const double *F = R->F, h = R->g.h;
+    const double sx[4] = {-1.0, 1.0, 1.0, -1.0}, sy[4] = {-1.0, -1.0, 1.0, 1.0};
+    /* corner offsets from x_p (the edges and the area from them, so that
+     * their round-off does not grow with the distance from the origin) */
+    double cx[4], cy[4], A = 0.0;
+    for (int c = 0; c < 4; c++) {
+        cx[c] = F[p] * sx[c] * lx + F[n + p] * sy[c] * ly;
+        cy[c] = F[2 * n + p] * sx[c] * lx + F[3 * n + p] * sy[c] * ly;
+    }
+    for (int c = 0; c < 4; c++) A += 0.5 * (cx[c] * cy[(c + 1) % 4] - cx[(c + 1) % 4] * cy[c]);
+    for (int c = 0; c < 4; c++) {
+        const double X = x + cx[c], Y = y + cy[c];
+        const int64_t i0 = (int64_t)floor((X - R->g.origin[0]) / h);
+        const int64_t j0 = (int64_t)floor((Y - R->g.origin[1]) / h);
+        /* the corner's share of its two edges (c-1, c) and (c, c+1) */
+        const int cm = (c + 3) % 4, cp = (c + 1) % 4;
+        const double nx = 0.5 * ((cy[c] - cy[cm]) + (cy[cp] - cy[c]));
+        const double ny = -0.5 * ((cx[c] - cx[cm]) + (cx[cp] - cx[c]));
+        for (int b = 0; b < 2; b++)
+            for (int a = 0; a < 2; a++) {
+                const double N = ref_hat1(X - (R->g.origin[0] + (double)(i0 + a) * h), h) *
+                                 ref_hat1(Y - (R->g.origin[1] + (double)(j0 + b) * h), h);
+                ref_entry(R, p, i0 + a, j0 + b, 0.25 * N, N * nx / A, N * ny / A);
+            }
+    }
+}
+
 /* The stencil of particle p (seed Eq. 16): MPM hats at x_p; uGIMP over
  * the undeformed domain x_p +- l; B-splines at x_p; Gauss: n x n points x_GP = x_p + F dx0
  * (Eqs. 17-19), dx0 = (l_x xi_a, l_y xi_b), weights w_a w_b / 4. */
@@ -220,6 +256,8 @@ static inline void ref_stencil(ref_sim *R, int64_t p)
         ref_hats(R, p, x, y, 1.0);
     } else if (R->v.interp == MPM_INTERP_BSPLINE2 || R->v.interp == MPM_INTERP_BSPLINE3) {
         ref_bspline(R, p, x, y, R->v.interp == MPM_INTERP_BSPLINE2 ? 2 : 3);
+    } else if (R->v.interp == MPM_INTERP_CPDI) {
+        ref_cpdi(R, p, x, y, lx, ly);
     } else if (R->v.interp == MPM_INTERP_UGIMP) {
         double Sx[3], dSx[3], Sy[3], dSy[3];
         const int64_t i0 = ref_gimp1(x, lx, R->g.origin[0], R->g.h, Sx, dSx);

@@ -51,10 +51,11 @@ static void moments(int interp, int q, double stretch, double *e_pu, double *e_l
 
 int main(void)
 {
-    const int schemes[8][2] = {{MPM_INTERP_MPM, 0}, {MPM_INTERP_UGIMP, 0}, {MPM_INTERP_GAUSS, 1},
+    const int schemes[9][2] = {{MPM_INTERP_MPM, 0}, {MPM_INTERP_UGIMP, 0}, {MPM_INTERP_GAUSS, 1},
                                {MPM_INTERP_GAUSS, 2}, {MPM_INTERP_GAUSS, 3}, {MPM_INTERP_GAUSS, 4},
-                               {MPM_INTERP_BSPLINE2, 0}, {MPM_INTERP_BSPLINE3, 0}};
-    for (int k = 0; k < 8; k++) {
+                               {MPM_INTERP_BSPLINE2, 0}, {MPM_INTERP_BSPLINE3, 0},
+                               {MPM_INTERP_CPDI, 0}};
+    for (int k = 0; k < 9; k++) {
         double a, b, c, d;
         moments(schemes[k][0], schemes[k][1], 1.0, &a, &b, &c, &d);
         CHECK(a < 1e-14 && b < 1e-14 && c < 1e-12 && d < 1e-12,

@@ -304,9 +304,10 @@ int main(void)
 {
     mpm_ctx *ctx;
     mpm_ctx_alloc(&ctx);
-    const int interps[8][2] = {{MPM_INTERP_MPM, 0}, {MPM_INTERP_UGIMP, 0}, {MPM_INTERP_GAUSS, 1},
+    const int interps[9][2] = {{MPM_INTERP_MPM, 0}, {MPM_INTERP_UGIMP, 0}, {MPM_INTERP_GAUSS, 1},
                                {MPM_INTERP_GAUSS, 2}, {MPM_INTERP_GAUSS, 3}, {MPM_INTERP_GAUSS, 4},
-                               {MPM_INTERP_BSPLINE2, 0}, {MPM_INTERP_BSPLINE3, 0}};
+                               {MPM_INTERP_BSPLINE2, 0}, {MPM_INTERP_BSPLINE3, 0},
+                               {MPM_INTERP_CPDI, 0}};
     /* Small scenes: 30 steps on 1 thread (below 4096 particles the library
      * runs serially whatever the solver asks, so 2 threads would repeat it);
      * contact with the hierarchy (York) and colour normals, and under USF
@@ -321,7 +322,7 @@ int main(void)
             int64_t count[7] = {0, 0, 0, 0, 0, 0, 0}, cases = 0;
             memset(all, 0, sizeof all);
             const clock_t t0 = clock();
-            for (int i = 0; i < 8; i++)
+            for (int i = 0; i < 9; i++)
                 for (int sch = 0; sch < 3; sch++) {
                     /* norms[k] for k = k0 .. k1 (without contact: one case) */
                     const int k0 = big, k1 = sc != SC_CONTACT || big ? k0 : sch == MPM_USF ? 4 : 1;

@@ -219,6 +219,7 @@ int main(void)
     for (int q = 1; q <= 4; q++) transpose(ctx, MPM_INTERP_GAUSS, q);
     transpose(ctx, MPM_INTERP_BSPLINE2, 0);
     transpose(ctx, MPM_INTERP_BSPLINE3, 0);
+    transpose(ctx, MPM_INTERP_CPDI, 0);
     mpm_ctx_free(ctx);
     return check_report("t8_transpose");
 }
