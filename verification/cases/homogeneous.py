@@ -31,7 +31,12 @@ Section 2.2); every interpolation equals an independent 1D numpy calculation
 (``force_1d``) to round-off; the stretched error falls with the Gauss count
 over 1, 2, 4 points per direction (the table's counts; 3 points gives 0.314,
 MORE than 2 points: its centre point, weight 8/18, behaves like MPM);
-uGIMP < MPM.
+uGIMP < MPM; CPDI (the hats' corner mean over the parallelogram the F of
+the particles maps their domains to, Sadeghirad, Brannon & Burghardt 2011)
+below 1e-12 at the default stretch: the deformed domains tile the body and
+share their edges, so the internal force of a uniform stress vanishes at
+every interior node on any grid (measured 5.5e-15 at 13 %, against uGIMP
+0.0735 and gauss2 0.2825).
 
 (b) Homogeneous deformation, v = A (x - x_c) on all particles of a free
 square block (40 x 40 cells, h = 0.05 m, 2 x 2 particles per cell,
@@ -75,6 +80,7 @@ REFERENCE = {  # REFERENCES.md Section 3 item 3, 1D, 13 % stretch, max |f_int| /
     "mpm": 0.565, "ugimp": 0.073, "gauss1": 0.565, "gauss2": 0.282, "gauss4": 0.197,
 }
 ROUNDOFF_FORCE = 1e-13   # |f_int| / (sigma h) bound for exact-arithmetic zeros (see doc)
+EXACT_FORCE = 1e-12      # CPDI's grid-crossing force at the default stretch (issue 16's bound)
 STRESS_C = 1.0           # (b): relative stress error bound in units of |eps|
 MARGIN_CELLS = 8         # (b): measured particles lie c_p t + 8 h inside the edges
 
@@ -186,8 +192,10 @@ def force_1d(params, interp, stretch):
 
     f_i = -sigma sum_p V_p dN_ip, V_p = stretch h / 2; "mpm" and "gaussN"
     (N Gauss-Legendre points at x_p + stretch (h/4) xi, weights w / 2, on
-    linear hats; gauss1 = mpm), "ugimp" (l_p = h / 4 fixed) and
-    "bspline2", "bspline3" (the splines at x_p).
+    linear hats; gauss1 = mpm), "ugimp" (l_p = h / 4 fixed), "bspline2",
+    "bspline3" (the splines at x_p) and "cpdi" (the hats' mean over the ends
+    x_p +- stretch h / 4 of the domain, gradient their difference over its
+    length).
     """
     p = params
     h = p.h
@@ -206,6 +214,10 @@ def force_1d(params, interp, stretch):
             f = -V * _dS_ugimp(d, h, h / 4).sum(axis=1)
         elif interp.startswith("bspline"):
             f = -V * _dN_bspline(d, h, int(interp[-1])).sum(axis=1)
+        elif interp == "cpdi":
+            lp = stretch * h / 4
+            hat = lambda t: np.maximum(0.0, 1.0 - np.abs(t) / h)  # noqa: E731
+            f = -V * ((hat(d + lp) - hat(d - lp)) / (2 * lp)).sum(axis=1)
         else:
             n = 1 if interp == "mpm" else int(interp[5:])
             xi, w = np.polynomial.legendre.leggauss(n)
@@ -340,6 +352,8 @@ def checks(result):
     for i in f:
         ref = force_1d(result.params, i, result.params.stretch)
         out[f"{i} == 1D numpy"] = (float(np.abs(f[i] - ref).max()), ROUNDOFF_FORCE)
+    if "cpdi" in f:  # exact for a homogeneous deformation, on any grid
+        out["cpdi exact"] = (float(f["cpdi"].max()), EXACT_FORCE)
     if "ugimp" in f and "mpm" in f:
         out["ugimp < mpm"] = (0.0 if f["ugimp"].max() < f["mpm"].max() else np.inf, 1.0)
     for i, b in result.b.items():
