@@ -61,7 +61,7 @@ RATE = 0.05                    # initial spreading rate of the soil blocks [1/s]
 # to pick a default step count of about 1.5 s of work (a fixed table, so the
 # default does not depend on the thread count and checksums stay comparable).
 EST_PUPS = {"mpm": 1.5e7, "ugimp": 8e6, "gauss1": 1.5e7, "gauss2": 8e6,
-            "gauss3": 4e6, "gauss4": 2.5e6, "bspline2": 8e6, "bspline3": 4e6}
+            "gauss3": 4e6, "gauss4": 2.5e6, "bspline2": 8e6, "bspline3": 4e6, "cpdi": 5e6}
 
 
 def _cells(particles, ppc):

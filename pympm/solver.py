@@ -34,8 +34,8 @@ class Key(NamedTuple):
 
 # In the order of Simulation.solver (and of the params written to output files).
 KEYS = {
-    "interp": Key("mpm", 'str, default "mpm"', '"mpm", "ugimp", "gauss1".."gauss4", "bspline2" or "bspline3"\n'
-                  "(quadratic, cubic B-splines)."),
+    "interp": Key("mpm", 'str, default "mpm"', '"mpm", "ugimp", "gauss1".."gauss4", "bspline2", "bspline3"\n'
+                  '(quadratic, cubic B-splines) or "cpdi" (convected parallelogram domains).'),
     "scheme": Key("usf", 'str, default "usf"', '"usf", "usl" or "musl".'),
     "dt": Key(REQUIRED, 'float or "auto"',
               'Time step [s], > 0 (keyword, required).  "auto": every step takes\n'
