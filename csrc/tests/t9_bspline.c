@@ -189,13 +189,15 @@ static void finite_differences(mpm_ctx *ctx, int interp, const char *name)
 static void misuse(mpm_ctx *ctx)
 {
     CHECK(mpm_interp_entries(MPM_INTERP_BSPLINE2, 0) == 9 &&
-              mpm_interp_entries(MPM_INTERP_BSPLINE3, 0) == 16 && mpm_interp_entries(5, 0) == -1,
-          "entries: bspline2 %lld, bspline3 %lld, scheme 5 %lld", (long long)mpm_interp_entries(3, 0),
-          (long long)mpm_interp_entries(4, 0), (long long)mpm_interp_entries(5, 0));
+              mpm_interp_entries(MPM_INTERP_BSPLINE3, 0) == 16 &&
+              mpm_interp_entries(MPM_INTERP_CPDI + 1, 0) == -1,
+          "entries: bspline2 %lld, bspline3 %lld, unknown scheme %lld", (long long)mpm_interp_entries(3, 0),
+          (long long)mpm_interp_entries(4, 0), (long long)mpm_interp_entries(MPM_INTERP_CPDI + 1, 0));
     double pos[2] = {0.1, 1.5}, half[2] = {0.025, 0.025}, w[16], gx[16], gy[16];
     int64_t ni[16], nj[16];
-    CHECK(mpm_interp_weights(ctx, &G, 5, 0, 1, pos, half, NULL, ni, nj, w, gx, gy) == MPM_EINVAL,
-          "interpolation 5 not refused");
+    CHECK(mpm_interp_weights(ctx, &G, MPM_INTERP_CPDI + 1, 0, 1, pos, half, NULL, ni, nj, w, gx, gy) ==
+              MPM_EINVAL,
+          "an unknown interpolation not refused");
     /* beyond the padding (two cells outside the box): refused, not read out of bounds */
     const double far[2][2] = {{G.origin[0] - 1.5 * G.h, 1.5}, {0.1, G.origin[1] + (G.ny + 2.2) * G.h}};
     for (int k = 0; k < 2; k++)
@@ -205,10 +207,10 @@ static void misuse(mpm_ctx *ctx)
                   "interp %d: a particle at (%g, %g) outside the padded grid not reported", interp, q[0], q[1]);
         }
     /* an unknown scheme is refused, the message listing the known ones */
-    mpm_solver_spec v = {MPM_INTERP_BSPLINE3 + 1, 0, MPM_USF, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 0, 0.0, 0};
+    mpm_solver_spec v = {MPM_INTERP_CPDI + 1, 0, MPM_USF, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 0, 0.0, 0};
     mpm_sim *s = NULL;
     CHECK(mpm_sim_alloc(ctx, &G, &v, 4, 0, &s) == MPM_EINVAL && s == NULL,
-          "solver with interpolation 5 not refused");
+          "solver with an unknown interpolation not refused");
     CHECK(strstr(mpm_ctx_errmsg(ctx), "bspline3") != NULL, "message does not list the schemes: %s",
           mpm_ctx_errmsg(ctx));
 }
