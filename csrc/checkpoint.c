@@ -21,6 +21,7 @@ typedef struct {
     int32_t sizes[6]; /* grid spec, solver spec, material, velocity region, contact, int64 */
     int64_t n;
     int32_t nstate, nmat, n_vreg, contact;
+    int32_t affine; /* the particles carry the affine field (APIC, TPIC) */
 } ck_header;
 
 /* The contact settings and the state the cut-off changes (mpm_contact
@@ -56,27 +57,31 @@ static void ck_header_of(const mpm_sim *s, ck_header *h)
     h->nmat = s->nmat;
     h->n_vreg = s->n_vreg;
     h->contact = s->ct.enabled;
+    h->affine = s->p.affine != NULL;
 }
 
-/* The particle arrays in a fixed order: pointer and size in bytes. */
+/* The particle arrays in a fixed order: pointer and size in bytes (the
+ * affine field last, where the particles have it). */
+#define CK_ARRAYS 11
 static int ck_particle_arrays(const mpm_particles *P, void **ptr, size_t *len)
 {
     const size_t n = (size_t)P->n, d = sizeof(double), i = sizeof(int32_t);
     void *p[] = {P->pos, P->vel, P->mass, P->vol0, P->half0, P->F, P->stress, P->state,
-                 P->material, P->body};
+                 P->material, P->body, P->affine};
     const size_t l[] = {2 * n * d, 2 * n * d, n * d, n * d, 2 * n * d, 4 * n * d, 4 * n * d,
-                        (size_t)P->nstate * n * d, n * i, n * i};
-    for (int k = 0; k < 10; k++) {
+                        (size_t)P->nstate * n * d, n * i, n * i, 4 * n * d};
+    const int na = P->affine ? CK_ARRAYS : CK_ARRAYS - 1;
+    for (int k = 0; k < na; k++) {
         ptr[k] = p[k];
         len[k] = l[k];
     }
-    return 10;
+    return na;
 }
 
 static size_t ck_size(const mpm_sim *s)
 {
-    void *ptr[10];
-    size_t len[10], sz = sizeof(ck_header) + sizeof(mpm_grid_spec) + sizeof(mpm_solver_spec) +
+    void *ptr[CK_ARRAYS];
+    size_t len[CK_ARRAYS], sz = sizeof(ck_header) + sizeof(mpm_grid_spec) + sizeof(mpm_solver_spec) +
                          (size_t)s->nmat * sizeof(mpm_material) + sizeof(ck_clock) +
                          2 * (size_t)s->p.n * sizeof(int32_t) +
                          (size_t)s->n_vreg * sizeof(mpm_vregion) + sizeof(ck_contact);
@@ -113,8 +118,8 @@ mpm_status mpm_sim_checkpoint_write(mpm_ctx *ctx, const mpm_sim *s, void *buf, i
     put(&w, s->mat, (size_t)s->nmat * sizeof(mpm_material));
     const ck_clock c = {s->time, s->dt, s->step, s->slack, s->listed};
     put(&w, &c, sizeof c);
-    void *ptr[10];
-    size_t len[10];
+    void *ptr[CK_ARRAYS];
+    size_t len[CK_ARRAYS];
     const int na = ck_particle_arrays(&s->p, ptr, len);
     for (int k = 0; k < na; k++) put(&w, ptr[k], len[k]);
     put(&w, s->ptile, 2 * (size_t)s->p.n * sizeof(int32_t));
@@ -199,9 +204,13 @@ mpm_status mpm_sim_checkpoint_read(mpm_ctx *ctx, const void *buf, int64_t nbytes
     s->step = c.step;
     s->slack = c.slack;
     s->listed = c.listed;
+    if (h.affine) {
+        st = mpm_particles_affine(ctx, &s->p);
+        if (st != MPM_OK) goto fail;
+    }
     {
-        void *ptr[10];
-        size_t len[10];
+        void *ptr[CK_ARRAYS];
+        size_t len[CK_ARRAYS];
         const int na = ck_particle_arrays(&s->p, ptr, len);
         for (int k = 0; k < na; k++) CK_TAKE(ptr[k], len[k]);
     }

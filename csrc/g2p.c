@@ -1,7 +1,7 @@
 /* Grid to particle: velocity and position update (seed Eq. 30 in its
  * dimensionally correct form) and the velocity gradient for the
  * constitutive update (transfer.h). */
-#include "transfer.h"
+#include "affine.h"
 
 /* Reduction of the per-thread results of a particle pass. */
 typedef struct {
@@ -23,17 +23,28 @@ static void pass_merge(pass_result *into, const pass_result *r)
  * (docs/MEASUREMENTS.md), the loop being too long for the out-of-order
  * window to overlap consecutive particles. */
 MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, pass_result *r,
-                         const int W, const int K)
+                         const int A, const int W, const int K)
 {
     const double *restrict aw = mpm_field_of(s, p)->aw;
     mpm_particles *P = &s->p;
     const int64_t n = P->n;
     const double dt = s->dt, pic = s->solver.pic, flip = 1.0 - pic;
-    double a[4];
+    double a[4], L[4];
+    int have_L = 0;
     mpm_interp4(s, p, aw, a, W, K);
     const double ax = a[0], ay = a[1], wx = a[2], wy = a[3];
-    const double vx = flip * (P->vel[p] + dt * ax) + pic * wx;
-    const double vy = flip * (P->vel[n + p] + dt * ay) + pic * wy;
+    double vx, vy;
+    if (A) {
+        /* APIC, TPIC: v_p = sum N_ip w_i and the new B_p or C_p (affine.h) */
+        double M[4];
+        have_L = mpm_affine_gather(s, p, A, aw + 2, 4, P->pos[p], P->pos[n + p], M, L, W, K);
+        for (int c = 0; c < 4; c++) P->affine[c * n + p] = M[c];
+        vx = wx;
+        vy = wy;
+    } else {
+        vx = flip * (P->vel[p] + dt * ax) + pic * wx;
+        vy = flip * (P->vel[n + p] + dt * ay) + pic * wy;
+    }
     const double x = P->pos[p] + dt * wx, y = P->pos[n + p] + dt * wy;
     const mpm_grid *g = &s->g;
     P->vel[p] = vx;
@@ -48,8 +59,7 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, pass_result *r,
         return;
     }
     if (with_stress) {
-        double L[4];
-        mpm_gather_L(s, p, aw + 2, 4, L, W, K); /* (wx, wy) of aw */
+        if (!have_L) mpm_gather_L(s, p, aw + 2, 4, L, W, K); /* (wx, wy) of aw */
         const int st = mpm_constitutive(s, p, L, NULL);
         if (st != MPM_OK) mpm_fault_merge(&r->fault, (mpm_fault){p, st});
     }
@@ -65,7 +75,8 @@ MPM_HOT mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
 #pragma omp parallel num_threads(s->nthreads)
     {
         pass_result mine = {{-1, MPM_OK}, 0.0};
-        MPM_SWITCH_STENCIL(s, MPM_PARTICLE_LOOP, s, update_k, with_stress, &mine);
+        MPM_SWITCH_TRANSFER(s, MPM_SWITCH_STENCIL, s, MPM_PARTICLE_LOOP, s, update_k,
+                            with_stress, &mine);
 #pragma omp critical(mpm_g2p)
         pass_merge(&all, &mine);
     }

@@ -38,6 +38,18 @@ typedef enum {
 } mpm_scheme;
 
 typedef enum {
+    MPM_TRANSFER_FLIP = 0, /* FLIP velocity update, blended with PIC by `pic` (seed Eq. 30) */
+    MPM_TRANSFER_APIC = 1, /* affine PIC (Jiang et al. 2015): each particle carries
+                            * B_p = sum_i N_ip v_i (x_i - x_p)^T (MPM_FIELD_AFFINE) and
+                            * scatters m_p N_ip (v_p + B_p D_p^-1 (x_i - x_p)),
+                            * D_p = sum_i N_ip (x_i - x_p)(x_i - x_p)^T; conserves
+                            * angular momentum */
+    MPM_TRANSFER_TPIC = 2  /* Taylor PIC (Nakamura et al. 2023): each particle carries the
+                            * velocity gradient C_p = sum_i v_i (x) dN_ip (MPM_FIELD_AFFINE)
+                            * and scatters m_p N_ip (v_p + C_p (x_i - x_p)) */
+} mpm_transfer;
+
+typedef enum {
     MPM_BC_FREE = 0,   /* no constraint */
     MPM_BC_FIXED = 1,  /* both velocity components zero on the side */
     MPM_BC_SLIP = 2,   /* normal velocity zero on the side (roller) */
@@ -87,7 +99,10 @@ typedef enum {
     MPM_FIELD_MATERIAL = 7, /* int32 (1, n): material id (index of mpm_sim_add_material) */
     MPM_FIELD_BODY = 8,     /* int32 (1, n): body id */
     MPM_FIELD_STATE = 9,    /* double (n_state, n): per-material state variables */
-    MPM_FIELD_COUNT = 10
+    MPM_FIELD_AFFINE = 10,  /* double (4, n), row-major 2 x 2, with transfer APIC (B_p
+                             * [m^2/s]) or TPIC (C_p [1/s]); NULL until a scene first uses
+                             * one of them (then kept, zero after a change of transfer) */
+    MPM_FIELD_COUNT = 11
 } mpm_field;
 
 typedef enum { MPM_DTYPE_F64 = 0, MPM_DTYPE_I32 = 1 } mpm_dtype;
@@ -121,7 +136,8 @@ typedef struct {
     int gauss_n;        /* Gauss points per direction for MPM_INTERP_GAUSS, 1..4 */
     int scheme;         /* mpm_scheme */
     double dt;          /* time step [s], > 0 */
-    double pic;         /* PIC fraction of the particle velocity update, [0, 1]; 0 = FLIP */
+    double pic;         /* PIC fraction of the FLIP velocity update, [0, 1]; 0 = FLIP
+                         * (must be 0 with the APIC and TPIC transfers) */
     double gravity[2];  /* body force per unit mass [m/s^2] */
     double damping;     /* local (Cundall) damping coefficient, [0, 1); 0 = none */
     double mass_tol;    /* nodes lighter than mass_tol * (mean particle mass) get no force, >= 0 */
@@ -130,6 +146,7 @@ typedef struct {
                          * dt = min(dt_max, courant h / max_p (c_p + |v_p|)), c_p the
                          * P-wave speed of particle p at its current density, dt_max
                          * the `dt` given here; 0 = the fixed dt */
+    int transfer;       /* mpm_transfer (0: FLIP) */
 } mpm_solver_spec;
 
 /* Called every `every` steps from mpm_sim_run; return 0 to go on, anything

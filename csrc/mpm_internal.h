@@ -179,9 +179,12 @@ typedef struct {
     int nstate;
     double *pos, *vel, *mass, *vol0, *half0, *F, *stress, *state; /* component-major, stride n */
     int32_t *material, *body;
+    double *affine; /* (4, n) B or C of the APIC and TPIC transfers; NULL until first used */
 } mpm_particles;
 
 mpm_status mpm_particles_init(mpm_ctx *ctx, mpm_particles *p, int64_t n, int nstate);
+/* Allocate the affine field (zeroed) if it is not yet. */
+mpm_status mpm_particles_affine(mpm_ctx *ctx, mpm_particles *p);
 void mpm_particles_release(mpm_particles *p);
 mpm_status mpm_particles_field(mpm_particles *p, int field, void **ptr, int64_t *ncomp,
                                int64_t *stride, int *dtype);

@@ -1,6 +1,6 @@
 /* Particle to grid: mass, momentum and forces (seed Eqs. 14, 28).  All
  * scatters run in the coloured tile order of transfer.h. */
-#include "transfer.h"
+#include "affine.h"
 
 /* f_i += -V_p sigma_p . dN_ip + m_p b N_ip, V_p = det(F) V0 (seed Eq. 14);
  * f holds (fx, fy) pairs per node (NULL: the force of p's field). */
@@ -29,16 +29,28 @@ MPM_INLINE void force_k(const mpm_sim *s, int64_t p, double bx, double by, doubl
 /* m_i += N m_p, pi_i += N m_p v_p (seed Eq. 28) into the field of p; with
  * mass and a body field, also its contact data: the mass gradient
  * sum m_p dN_ip (York et al. 1999 normals), sum N m_p sigma_p and the
- * mass moment sum N m_p x_p. */
-MPM_INLINE void mass_momentum_k(const mpm_sim *s, int64_t p, int with_mass, const int W,
-                                const int K)
+ * mass moment sum N m_p x_p.  A: the transfer's affine part of the
+ * momentum (affine.h; 0 for FLIP).  Without mass (the MUSL remap) the
+ * particles have moved by dt v_p since their stencils were computed, so the
+ * affine offsets are taken from x_p - dt v_p (x_p^n up to round-off; not for
+ * a centre put back on a wall, off by what the wall took). */
+MPM_INLINE void mass_momentum_k(const mpm_sim *s, int64_t p, int with_mass, const int A,
+                                const int W, const int K)
 {
     const mpm_particles *P = &s->p;
     const mpm_nodal *nf = mpm_field_of(s, p);
     double *restrict mp = nf->mp;
     const double m = P->mass[p], mm = with_mass ? m : 0.0;
     const double mvx = m * P->vel[p], mvy = m * P->vel[P->n + p];
-    if (W) {
+    if (A) {
+        const int64_t n = P->n;
+        const double back = with_mass ? 0.0 : s->dt;
+        const double *Ap = P->affine;
+        const double M[4] = {Ap[p], Ap[n + p], Ap[2 * n + p], Ap[3 * n + p]};
+        mpm_affine_momentum(s, p, A, mp, mm, m, P->vel[p], P->vel[n + p],
+                            P->pos[p] - back * P->vel[p], P->pos[n + p] - back * P->vel[n + p],
+                            M, W, K);
+    } else if (W) {
         mpm_tp_mass_momentum(s, p, mp, mm, mvx, mvy, W, K);
     } else {
         MPM_FOR_ENTRIES(s, p, W, K, {
@@ -68,9 +80,9 @@ MPM_INLINE void mass_momentum_k(const mpm_sim *s, int64_t p, int with_mass, cons
 }
 
 MPM_INLINE void mass_momentum_force_k(const mpm_sim *s, int64_t p, int with_force, double bx,
-                                      double by, const int W, const int K)
+                                      double by, const int A, const int W, const int K)
 {
-    mass_momentum_k(s, p, 1, W, K);
+    mass_momentum_k(s, p, 1, A, W, K);
     if (with_force) force_k(s, p, bx, by, NULL, 0.0, W, K);
 }
 
@@ -79,7 +91,8 @@ MPM_HOT void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
     const double bx = s->solver.gravity[0], by = s->solver.gravity[1];
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
-        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, mass_momentum_force_k, with_force, bx, by);
+        MPM_SWITCH_TRANSFER(s, MPM_SWITCH_STENCIL, s, MPM_COLOURED_LOOP, s,
+                            mass_momentum_force_k, with_force, bx, by);
     }
 }
 
@@ -87,7 +100,7 @@ MPM_HOT void mpm_p2g_momentum(mpm_sim *s)
 {
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
-        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, mass_momentum_k, 0);
+        MPM_SWITCH_TRANSFER(s, MPM_SWITCH_STENCIL, s, MPM_COLOURED_LOOP, s, mass_momentum_k, 0);
     }
 }
 

@@ -19,6 +19,7 @@ void mpm_particles_release(mpm_particles *p)
     free(p->state);
     free(p->material);
     free(p->body);
+    free(p->affine);
     memset(p, 0, sizeof *p);
 }
 
@@ -52,6 +53,16 @@ mpm_status mpm_particles_init(mpm_ctx *ctx, mpm_particles *p, int64_t n, int nst
     return MPM_OK;
 }
 
+mpm_status mpm_particles_affine(mpm_ctx *ctx, mpm_particles *p)
+{
+    if (p->affine) return MPM_OK;
+    p->affine = calloc(4 * (size_t)p->n, sizeof(double));
+    if (!p->affine)
+        return MPM_FAIL(ctx, MPM_ENOMEM, -1, -1,
+                        "cannot allocate the affine matrices of %lld particles", (long long)p->n);
+    return MPM_OK;
+}
+
 mpm_status mpm_particles_field(mpm_particles *p, int field, void **ptr, int64_t *ncomp,
                                int64_t *stride, int *dtype)
 {
@@ -69,6 +80,7 @@ mpm_status mpm_particles_field(mpm_particles *p, int field, void **ptr, int64_t 
     case MPM_FIELD_MATERIAL: q = p->material; dt = MPM_DTYPE_I32; break;
     case MPM_FIELD_BODY: q = p->body; dt = MPM_DTYPE_I32; break;
     case MPM_FIELD_STATE: q = p->state; nc = p->nstate; break;
+    case MPM_FIELD_AFFINE: q = p->affine; nc = 4; break;
     default: return MPM_EINVAL;
     }
     if (ptr) *ptr = q;

@@ -15,6 +15,13 @@ static mpm_status solver_check(mpm_ctx *ctx, const mpm_solver_spec *v)
               "time step dt = %g s must be positive and finite", v->dt);
     MPM_CHECK(ctx, v->pic >= 0.0 && v->pic <= 1.0, MPM_EINVAL,
               "PIC fraction pic = %g must lie in [0, 1]", v->pic);
+    MPM_CHECK(ctx, v->transfer >= MPM_TRANSFER_FLIP && v->transfer <= MPM_TRANSFER_TPIC,
+              MPM_EINVAL, "transfer %d is not one of FLIP (0), APIC (1), TPIC (2)",
+              v->transfer);
+    MPM_CHECK(ctx, v->transfer == MPM_TRANSFER_FLIP || v->pic == 0.0, MPM_EINVAL,
+              "pic = %g: the PIC fraction blends the FLIP update only; transfer %s takes "
+              "the particle velocity from the grid (pic must be 0)", v->pic,
+              v->transfer == MPM_TRANSFER_APIC ? "APIC" : "TPIC");
     MPM_CHECK(ctx, v->damping >= 0.0 && v->damping < 1.0, MPM_EINVAL,
               "damping = %g must lie in [0, 1)", v->damping);
     MPM_CHECK(ctx, isfinite(v->mass_tol) && v->mass_tol >= 0.0, MPM_EINVAL,
@@ -108,6 +115,8 @@ mpm_status mpm_sim_alloc(mpm_ctx *ctx, const mpm_grid_spec *grid,
     mpm_status st = mpm_grid_init(ctx, &s->g, grid);
     if (st == MPM_OK) st = mpm_particles_init(ctx, &s->p, n_particles, n_state);
     if (st == MPM_OK) st = stencil_alloc(ctx, s, &d);
+    if (st == MPM_OK && solver->transfer != MPM_TRANSFER_FLIP)
+        st = mpm_particles_affine(ctx, &s->p);
     if (st == MPM_OK) {
         const size_t N = (size_t)n_particles, T = (size_t)s->g.ntiles;
         s->ptile = malloc(2 * N * sizeof(int32_t));
@@ -152,6 +161,11 @@ mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *s, const mpm_solver_spec *s
     mpm_interp_def d;
     MPM_TRY(mpm_interp_setup(ctx, &d, solver->interp, solver->gauss_n));
     if (d.ni != s->interp.ni || d.nd != s->interp.nd) MPM_TRY(stencil_alloc(ctx, s, &d));
+    /* the affine field, once allocated, stays (views of it may be held);
+     * B and C are not each other, so a change of transfer zeroes it */
+    if (solver->transfer != MPM_TRANSFER_FLIP) MPM_TRY(mpm_particles_affine(ctx, &s->p));
+    if (s->p.affine && solver->transfer != s->solver.transfer)
+        memset(s->p.affine, 0, 4 * (size_t)s->p.n * sizeof(double));
     s->interp = d;
     s->solver = *solver;
     s->dt = solver->dt;
@@ -327,9 +341,10 @@ static int particles_all_valid(const mpm_sim *s, double *msum)
     const int32_t nmat = s->nmat, nb = s->ct.enabled ? MPM_MAX_BODIES : INT32_MAX;
     for (int64_t p = 0; p < n; p++)
         bad |= (mat[p] < 0) | (mat[p] >= nmat) | (body[p] < 0 && s->ct.enabled) | (body[p] >= nb);
-    const double *restrict vals[4] = {P->vel, P->F, P->stress, P->state};
-    const size_t len[4] = {2 * N, 4 * N, 4 * N, (size_t)P->nstate * N};
-    for (int f = 0; f < 4; f++) {
+    const int nv = s->solver.transfer != MPM_TRANSFER_FLIP ? 5 : 4;
+    const double *restrict vals[5] = {P->vel, P->F, P->stress, P->state, P->affine};
+    const size_t len[5] = {2 * N, 4 * N, 4 * N, (size_t)P->nstate * N, 4 * N};
+    for (int f = 0; f < nv; f++) {
         const double *restrict v = vals[f];
         for (size_t i = 0; i < len[f]; i++) bad |= !(fabs(v[i]) < INFINITY);
     }
@@ -411,6 +426,11 @@ static mpm_status particles_check(mpm_ctx *ctx, const mpm_sim *s, double *msum)
                 return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
                                 "particle %lld: state variable %d = %g is not finite", (long long)p,
                                 k, P->state[(size_t)k * (size_t)n + (size_t)p]);
+        for (int c = 0; c < 4 && s->solver.transfer != MPM_TRANSFER_FLIP; c++)
+            if (!isfinite(P->affine[c * n + p]))
+                return MPM_FAIL(ctx, MPM_ENONFINITE, s->step, p,
+                                "particle %lld: affine[%d] = %g is not finite", (long long)p, c,
+                                P->affine[c * n + p]);
         const double J = mpm_det2(P->F, n, p);
         if (!(J > 0.0))
             return MPM_FAIL(ctx, MPM_EJACOBIAN, s->step, p, "particle %lld: det F = %g <= 0",

@@ -25,6 +25,7 @@ FIELDS = {
     "material": (lib.MPM_FIELD_MATERIAL, True),
     "body": (lib.MPM_FIELD_BODY, True),
     "state": (lib.MPM_FIELD_STATE, False),
+    "affine": (lib.MPM_FIELD_AFFINE, False),  # only once the transfer is apic or tpic
 }
 GRID_FIELDS = {
     "mass": lib.MPM_GRID_MASS,
@@ -172,6 +173,10 @@ class Simulation:
         ptr = ffi.new("void **")
         ncomp, stride, dtype = ffi.new("int64_t *"), ffi.new("int64_t *"), ffi.new("int *")
         _check(lib.mpm_sim_field(self._ctx, self._ptr, fid, ptr, ncomp, stride, dtype), self._ctx)
+        if ptr[0] == ffi.NULL:
+            raise InvalidInputError(f"field: {name!r} exists once the transfer is 'apic' or "
+                                    f"'tpic' (set_solver(transfer=...)); this scene has "
+                                    f"transfer {self.solver['transfer']!r}")
         typestr, size = TYPESTR[dtype[0]]
         readonly = ro if writeable is None else not writeable
         if name in SCALAR_FIELDS:
@@ -188,12 +193,26 @@ class Simulation:
     F = _field_property("F", "Deformation gradients (n, 4): F11, F12, F21, F22 [-].")
     stress = _field_property("stress", "Cauchy stress (n, 4): xx, yy, zz, xy [Pa].")
     state = _field_property("state", "Material state variables (n, n_state).")
+    affine = _field_property("affine", "Affine velocity matrices (n, 4), row-major 2 x 2: "
+                             "B_p = sum_i N_ip v_i (x_i - x_p)^T [m^2/s] of the apic "
+                             "transfer on ugimp and gauss2..4, the velocity gradient C_p "
+                             "[1/s] of tpic (and of apic on mpm and gauss1); zero after a "
+                             "change of transfer or interpolation.  Only once the transfer "
+                             "is apic or tpic (InvalidInputError before).")
     material = _field_property("material", "Material ids (n,), int32, read-only.")
     body = _field_property("body", "Body ids (n,), int32, read-only (see :meth:`set_body`).")
 
     def fields(self):
-        """All particle fields as a dict name -> view (see the properties)."""
-        return {name: self._field(name) for name in FIELDS}
+        """All particle fields as a dict name -> view (see the properties;
+        ``affine`` where the particles carry it)."""
+        return {name: self._field(name) for name in FIELDS
+                if name != "affine" or self._has_affine()}
+
+    def _has_affine(self):
+        ptr = ffi.new("void **")
+        _check(lib.mpm_sim_field(self._ctx, self._ptr, lib.MPM_FIELD_AFFINE, ptr, ffi.NULL,
+                                 ffi.NULL, ffi.NULL), self._ctx)
+        return ptr[0] != ffi.NULL
 
     def snapshot(self):
         """Copies of all particle fields plus ``time`` and ``step``."""

@@ -9,10 +9,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._core import InvalidInputError, as_count, as_number, as_real, ffi
+from ._core import InvalidInputError, as_count, as_number, as_real, ffi, lib
 from .grid import interp_name, parse_interp, parse_scheme, scheme_name
 
-__all__ = ["KEYS", "SOLVER_KEYS", "REQUIRED", "settings", "changed", "to_spec", "from_spec"]
+__all__ = ["KEYS", "SOLVER_KEYS", "TRANSFERS", "REQUIRED", "settings", "changed", "to_spec", "from_spec"]
 
 
 class _Required:
@@ -44,7 +44,7 @@ KEYS = {
     "courant": Key(None, f'float, default {COURANT_AUTO} with dt = "auto"',
                    "Courant number of the automatic time step, in (0, 2]."),
     "pic": Key(0.0, "float, default 0", "PIC fraction of the particle velocity update [-], "
-               "0 = FLIP."),
+               "0 = FLIP (transfer \"flip\" only)."),
     "gravity": Key((0.0, 0.0), "(float, float), default (0, 0)",
                    "Body force per unit mass [m/s^2]."),
     "damping": Key(0.0, "float, default 0",
@@ -52,7 +52,14 @@ KEYS = {
     "mass_tol": Key(1e-3, "float, default 1e-3",
                     "Nodes lighter than mass_tol * mean particle mass get no force [-]."),
     "threads": Key(0, "int, default 0", "OpenMP threads, 0 = the OpenMP default."),
+    "transfer": Key("flip", 'str, default "flip"',
+                    '"flip" (FLIP, blended with PIC by ``pic``), "apic" (affine PIC,\n'
+                    "Jiang et al. 2015) or \"tpic\" (Taylor PIC, Nakamura et al. 2023): the\n"
+                    "particle velocity update; apic and tpic carry a 2 x 2 matrix per\n"
+                    "particle (``Simulation.affine``) and need pic = 0."),
 }
+TRANSFERS = {"flip": lib.MPM_TRANSFER_FLIP, "apic": lib.MPM_TRANSFER_APIC,
+             "tpic": lib.MPM_TRANSFER_TPIC}
 SOLVER_KEYS = tuple(KEYS)
 
 
@@ -120,11 +127,15 @@ def to_spec(d):
     """Settings dict (all of :data:`KEYS`) -> new ``mpm_solver_spec *``."""
     _unknown(d, "solver")
     s = ffi.new("mpm_solver_spec *")
-    for key in ("interp", "scheme"):
+    for key in ("interp", "scheme", "transfer"):
         if not isinstance(d[key], str):
             raise InvalidInputError(f"{key}: expected a name, got {d[key]!r}")
     s.interp, s.gauss_n = parse_interp(d["interp"])
     s.scheme = parse_scheme(d["scheme"])
+    if d["transfer"] not in TRANSFERS:
+        raise InvalidInputError(f"transfer: unknown transfer {d['transfer']!r} "
+                                f"(known: {', '.join(TRANSFERS)})")
+    s.transfer = TRANSFERS[d["transfer"]]
     d = dict(d)
     auto = isinstance(d["dt"], str) and d["dt"] == "auto"
     if isinstance(d["dt"], str) and not auto:
@@ -161,6 +172,7 @@ def from_spec(s):
          "dt": "auto" if auto else s.dt,
          "dt_max": (None if s.dt >= DT_UNBOUNDED else s.dt) if auto else None,
          "courant": s.courant, "pic": s.pic, "gravity": (s.gravity[0], s.gravity[1]),
-         "damping": s.damping, "mass_tol": s.mass_tol, "threads": int(s.threads)}
+         "damping": s.damping, "mass_tol": s.mass_tol, "threads": int(s.threads),
+         "transfer": {v: k for k, v in TRANSFERS.items()}[int(s.transfer)]}
     assert tuple(d) == SOLVER_KEYS
     return d

@@ -1,0 +1,208 @@
+/* The affine velocity transfers (APIC, TPIC): the sums over a particle's
+ * stencil that need the node offsets x_i - x_p, and the particle's affine
+ * part of the nodal momentum.  Used by the P2G and G2P passes (p2g.c,
+ * g2p.c) when the solver's transfer is MPM_TRANSFER_APIC or _TPIC; FLIP
+ * never reaches this file.
+ *
+ * APIC (Jiang, Schroeder, Selle, Teran & Stomakhin 2015, "The affine
+ * particle-in-cell method", ACM TOG 34(4) 51, Eqs. 8-11): the particle
+ * carries B_p = sum_i N_ip v_i (x_i - x_p)^T, computed in G2P with the
+ * stencil of the step, and scatters the momentum
+ *     m_p N_ip (v_p + B_p D_p^-1 (x_i - x_p)),
+ *     D_p = sum_i N_ip (x_i - x_p)(x_i - x_p)^T,
+ * with D_p from the stencil of the P2G (the next step's).  Storing B, not
+ * C = B D^-1, is what conserves angular momentum exactly when D_p changes
+ * with the particle's position (uGIMP, Gauss-GIMP, bilinear hats): the
+ * grid's angular momentum after P2G is sum_p m_p (x_p x v_p + B_p:eps),
+ * the same as after the previous G2P.  For the bilinear hats of one cell
+ * (MPM, gauss1) D_p = diag(a (1 - a), b (1 - b)) h^2 with (a, b) the
+ * particle's place in its cell, singular on grid lines, but
+ * N_ip D_p^-1 (x_i - x_p) = dN_ip (the identity Jiang et al. note for
+ * multilinear weights), so the scatter is m_p (N_ip v_p + B_p dN_ip) with
+ * no inverse, and in G2P B_p = L_p D_p with the velocity gradient
+ * L_p = sum_i v_i (x) dN_ip.
+ *
+ * TPIC (Nakamura, Matsumura & Mizutani 2023, "Taylor particle-in-cell
+ * transfer and kernel correction for material point method", CMAME 403,
+ * 115720): the particle carries its velocity gradient C_p = L_p (the
+ * first-order Taylor term of the grid velocity about x_p) and scatters
+ * m_p N_ip (v_p + C_p (x_i - x_p)).  For bilinear hats C_p = B_p D_p^-1 with
+ * the D_p of the G2P stencil: APIC's C form, which conserves angular
+ * momentum only where D_p does not change between the G2P and the next
+ * P2G. */
+#ifndef MPM_AFFINE_H
+#define MPM_AFFINE_H
+
+#include "transfer.h"
+
+/* Expand call(..., A) with the solver's transfer as the compile-time
+ * constant A (0 for FLIP), as MPM_SWITCH_STENCIL does for the stencil: a
+ * FLIP pass compiles as if the affine transfers did not exist. */
+#define MPM_SWITCH_TRANSFER(s, call, ...)                                   \
+    switch ((s)->solver.transfer) {                                         \
+    case MPM_TRANSFER_APIC: call(__VA_ARGS__, MPM_TRANSFER_APIC); break;    \
+    case MPM_TRANSFER_TPIC: call(__VA_ARGS__, MPM_TRANSFER_TPIC); break;    \
+    default: call(__VA_ARGS__, 0); break;                                   \
+    }
+
+/* Visit the stencil entries of particle p as MPM_FOR_ENTRIES does (same
+ * order), binding also dx, dy = x_i - (xr, yr), the offsets of node i
+ * from the reference position (xr, yr) of the particle (where its stencil
+ * was computed).  Offsets are taken in cell units from the box origin, so
+ * that for the hats of one cell dx = -a h, (1 - a) h with the cell
+ * coordinate a of interp.h. */
+#define MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, ...)                                      \
+    do {                                                                                  \
+        const double h_ = (s)->g.h;                                                       \
+        const double ur_ = ((xr) - (s)->g.ox) * (s)->g.inv_h + MPM_PAD;                   \
+        const double vr_ = ((yr) - (s)->g.oy) * (s)->g.inv_h + MPM_PAD;                   \
+        const int64_t nx_ = (s)->g.nxn;                                                   \
+        if ((W) == 0) {                                                                   \
+            const int32_t *restrict en_ = (s)->sn + (size_t)(p) * (K);                    \
+            const double *restrict ew_ = (s)->sw + (size_t)(p) * 3 * (K);                 \
+            for (int k_ = 0; k_ < (K); k_++) {                                            \
+                const int32_t nd = en_[k_];                                               \
+                const double w = ew_[k_], gx = ew_[(K) + k_], gy = ew_[2 * (K) + k_];     \
+                const double dx = h_ * ((double)(nd % nx_) - ur_);                        \
+                const double dy = h_ * ((double)(nd / nx_) - vr_);                        \
+                (void)nd; (void)w; (void)gx; (void)gy; (void)dx; (void)dy;                \
+                __VA_ARGS__                                                               \
+            }                                                                             \
+        } else {                                                                          \
+            const int nb_ = (W) ? (K) / ((W) * (W)) : 0;                                  \
+            for (int bl_ = 0; bl_ < nb_; bl_++) {                                         \
+                MPM_TP_BLOCK(s, p, W, nb_, bl_);                                          \
+                const int64_t bj_ = (int64_t)b_ / nx_, bi_ = (int64_t)b_ - bj_ * nx_;     \
+                for (int jb_ = 0; jb_ < (W); jb_++) {                                     \
+                    const double dy = h_ * ((double)(bj_ + jb_) - vr_);                   \
+                    for (int ia_ = 0; ia_ < (W); ia_++) {                                 \
+                        const int32_t nd = (int32_t)b_ + jb_ * nxn_ + ia_;                \
+                        const double dx = h_ * ((double)(bi_ + ia_) - ur_);               \
+                        const double w = Sx[ia_] * Sy[jb_];                               \
+                        const double gx = dSx[ia_] * Sy[jb_];                             \
+                        const double gy = Sx[ia_] * dSy[jb_];                             \
+                        (void)nd; (void)w; (void)gx; (void)gy; (void)dx; (void)dy;        \
+                        __VA_ARGS__                                                       \
+                    }                                                                     \
+                }                                                                         \
+            }                                                                             \
+        }                                                                                 \
+    } while (0)
+
+/* The stencil is the bilinear hats of one cell (MPM, gauss1: one 2 x 2
+ * block of weight 1), for which N_ip D_p^-1 (x_i - x_p) = dN_ip. */
+#define MPM_AFFINE_HATS(W, K) ((W) == 2 && (K) == 4)
+
+/* D_p = sum_i N_ip (x_i - x_p)(x_i - x_p)^T as (xx, xy, yy). */
+MPM_INLINE void mpm_affine_D(const mpm_sim *s, int64_t p, double xr, double yr, double D[3],
+                             const int W, const int K)
+{
+    double d0 = 0.0, d1 = 0.0, d2 = 0.0;
+    MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
+        d0 += w * dx * dx;
+        d1 += w * dx * dy;
+        d2 += w * dy * dy;
+    });
+    D[0] = d0;
+    D[1] = d1;
+    D[2] = d2;
+}
+
+/* The affine momentum matrix m_p A_p of particle p's scatter
+ * m_p N_ip (v_p + A_p (x_i - x_p)): APIC A = B D^-1, TPIC A = C (M holds
+ * the particle's B or C, row-major).  D_p is positive definite for the
+ * schemes that reach here under APIC (uGIMP: D >= l^2/3 with the domain
+ * half-size l; Gauss n >= 2: D >= F sum_q w_q dx0_q dx0_q^T F^T); a
+ * degenerate D (det <= 0, which these schemes do not produce) drops the
+ * affine part. */
+MPM_INLINE void mpm_affine_matrix(const mpm_sim *s, int64_t p, int A, double m, double xr,
+                                  double yr, const double M[4], double mA[4], const int W,
+                                  const int K)
+{
+    if (A == MPM_TRANSFER_TPIC) {
+        for (int c = 0; c < 4; c++) mA[c] = m * M[c];
+        return;
+    }
+    double D[3];
+    mpm_affine_D(s, p, xr, yr, D, W, K);
+    const double det = D[0] * D[2] - D[1] * D[1];
+    const double k = det > 0.0 ? m / det : 0.0;
+    mA[0] = k * (M[0] * D[2] - M[1] * D[1]);
+    mA[1] = k * (M[1] * D[0] - M[0] * D[1]);
+    mA[2] = k * (M[2] * D[2] - M[3] * D[1]);
+    mA[3] = k * (M[3] * D[0] - M[2] * D[1]);
+}
+
+/* m_i += N m (mm: the mass scattered, 0 when only momentum is remapped),
+ * pi_i += N m v_p + the affine part of transfer A into mp (4 per node);
+ * M is the particle's B (APIC) or C (TPIC), (xr, yr) the position its
+ * stencil was computed at. */
+MPM_INLINE void mpm_affine_momentum(const mpm_sim *s, int64_t p, int A, double *restrict mp,
+                                    double mm, double m, double vx, double vy, double xr,
+                                    double yr, const double M[4], const int W, const int K)
+{
+    const double mvx = m * vx, mvy = m * vy;
+    if (A == MPM_TRANSFER_APIC && MPM_AFFINE_HATS(W, K)) {
+        /* m_p (N_ip v_p + B_p dN_ip) */
+        const double b0 = m * M[0], b1 = m * M[1], b2 = m * M[2], b3 = m * M[3];
+        MPM_FOR_ENTRIES(s, p, W, K, {
+            double *q = mp + 4 * (size_t)nd;
+            q[0] += w * mm;
+            q[1] += w * mvx + (b0 * gx + b1 * gy);
+            q[2] += w * mvy + (b2 * gx + b3 * gy);
+        });
+        return;
+    }
+    double a[4];
+    mpm_affine_matrix(s, p, A, m, xr, yr, M, a, W, K);
+    MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
+        double *q = mp + 4 * (size_t)nd;
+        q[0] += w * mm;
+        q[1] += w * (mvx + (a[0] * dx + a[1] * dy));
+        q[2] += w * (mvy + (a[2] * dx + a[3] * dy));
+    });
+}
+
+/* G2P of transfer A for particle p: the new affine matrix into M (APIC: B
+ * = sum_i N_ip w_i (x_i - x_p)^T; TPIC: C = sum_i w_i (x) dN_ip) from the
+ * updated nodal velocities w (pairs at stride ws in val), with (xr, yr)
+ * the position of the stencil.  Returns 1 when L (row-major) now holds the
+ * velocity gradient of w (it was needed here), else 0. */
+MPM_INLINE int mpm_affine_gather(const mpm_sim *s, int64_t p, int A, const double *restrict val,
+                                 int ws, double xr, double yr, double M[4], double L[4],
+                                 const int W, const int K)
+{
+    if (A == MPM_TRANSFER_TPIC) {
+        mpm_gather_L(s, p, val, ws, L, W, K);
+        for (int c = 0; c < 4; c++) M[c] = L[c];
+        return 1;
+    }
+    if (MPM_AFFINE_HATS(W, K)) {
+        /* B = L D with D = diag(Sx0 Sx1, Sy0 Sy1) h^2 (the block's weight is 1) */
+        mpm_gather_L(s, p, val, ws, L, W, K);
+        const double *t = s->sw + (size_t)p * MPM_TP_VALS(2);
+        const double h2 = s->g.h * s->g.h;
+        const double dxx = h2 * (t[0] * t[1]), dyy = h2 * (t[2] * t[3]);
+        M[0] = L[0] * dxx;
+        M[1] = L[1] * dyy;
+        M[2] = L[2] * dxx;
+        M[3] = L[3] * dyy;
+        return 1;
+    }
+    double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0;
+    MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
+        const double *q = val + (size_t)ws * (size_t)nd;
+        const double wx = w * q[0], wy = w * q[1];
+        b0 += wx * dx;
+        b1 += wx * dy;
+        b2 += wy * dx;
+        b3 += wy * dy;
+    });
+    M[0] = b0;
+    M[1] = b1;
+    M[2] = b2;
+    M[3] = b3;
+    return 0;
+}
+
+#endif /* MPM_AFFINE_H */
