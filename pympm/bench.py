@@ -1,6 +1,10 @@
 """The standard benchmark: an elastic block under gravity on a slip base.
 
 ``python -m pympm bench`` prints one JSON line; see :func:`run_bench`.
+``--transfer flip,apic`` times the transfers named in turn, ``--rounds``
+times each (interleaved, so that they share the machine's load), one line
+per run and a last line with each transfer's median particle-steps per
+second and their ratios to the first.
 ``--material sand`` and ``--material clay`` time the same block made of the
 seed's Mohr-Coulomb soils (Section 3.2) in states where (nearly) every point
 returns in every step:
@@ -75,7 +79,7 @@ def _spreading(parts, x0, cells):
 
 
 def bench_scene(particles, interp="mpm", scheme="usf", threads=0, ppc=2, material="elastic",
-                bodies=1):
+                bodies=1, transfer="flip"):
     """Square block of about ``particles`` particles resting on a slip base.
 
     The block is centred in x with MARGIN cells on both sides and above;
@@ -97,7 +101,7 @@ def bench_scene(particles, interp="mpm", scheme="usf", threads=0, ppc=2, materia
         raise InvalidInputError(f"bodies: expected 1..{min(cells, 32)}, got {bodies!r}")
     g = 0.0 if material == "clay" else 9.81
     scene = Scene(grid, interp=interp, scheme=scheme, dt=dt, gravity=(0.0, -g),
-                  threads=threads, contact=Contact(friction=0.3) if bodies > 1 else None)
+                  threads=threads, transfer=transfer, contact=Contact(friction=0.3) if bodies > 1 else None)
     x0, top = MARGIN * H, cells * H
     parts = rectangle(x0, 0.0, x0 + cells * H, top, H, ppc)
     vel, stress = np.zeros((len(parts), 2)), np.zeros((len(parts), 4))
@@ -124,9 +128,10 @@ def bench_scene(particles, interp="mpm", scheme="usf", threads=0, ppc=2, materia
 
 
 def bench_sim(particles, interp="mpm", scheme="usf", threads=0, ppc=2, material="elastic",
-              bodies=1):
+              bodies=1, transfer="flip"):
     """The built (sorted) simulation of :func:`bench_scene`, with the clay's platen."""
-    sim = bench_scene(particles, interp, scheme, threads, ppc, material, bodies).build(sort=True)
+    sim = bench_scene(particles, interp, scheme, threads, ppc, material, bodies,
+                      transfer).build(sort=True)
     if material == "clay":
         top = _cells(particles, ppc) * H
         sim.add_velocity_region((0.0, sim.grid.nx * H, top - 0.25 * H, top + 0.25 * H),
@@ -192,7 +197,7 @@ def default_steps(particles, interp):
 
 
 def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf",
-              material="elastic", bodies=1):
+              material="elastic", bodies=1, transfer="flip"):
     """Time ``steps`` steps (after WARMUP untimed ones) of the standard scene.
 
     Returns
@@ -206,7 +211,8 @@ def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf
     """
     if steps is None:
         steps = default_steps(particles, interp)
-    sim = bench_sim(particles, interp, scheme, threads, material=material, bodies=bodies)
+    sim = bench_sim(particles, interp, scheme, threads, material=material, bodies=bodies,
+                    transfer=transfer)
     sim.run(WARMUP, progress=False)
     sim.timing_reset()
     t0, c0 = time.perf_counter(), time.process_time()
@@ -216,7 +222,8 @@ def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf
     tm = sim.timing()
     rec = {"pups": n * steps / seconds if seconds > 0 else float("inf"),
            "particles": n, "steps": steps, "threads": threads, "interp": interp,
-           "scheme": scheme, "material": material, "bodies": bodies, "seconds": seconds,
+           "scheme": scheme, "material": material, "bodies": bodies, "transfer": transfer,
+           "seconds": seconds,
            "cpu_seconds": cpu,
            "checksum": checksum(sim), "openmp": bool(lib.mpm_openmp()),
            "phases": {k: tm[k] for k in ("bin", "stencil", "p2g", "grid", "g2p", "other")}}
@@ -226,7 +233,20 @@ def run_bench(particles=100000, steps=None, interp="mpm", threads=0, scheme="usf
 
 
 def main(args):
-    print(json.dumps(run_bench(args.particles, args.steps, args.interp, args.threads,
-                               args.scheme, getattr(args, "material", "elastic"),
-                               getattr(args, "bodies", 1))), flush=True)
+    transfers = [t.strip() for t in getattr(args, "transfer", "flip").split(",")]
+    rounds = getattr(args, "rounds", 1) if len(transfers) > 1 else 1
+    if rounds < 1:
+        raise InvalidInputError(f"rounds: expected >= 1, got {rounds!r}")
+    pups = {t: [] for t in transfers}
+    for _ in range(rounds):
+        for t in transfers:
+            rec = run_bench(args.particles, args.steps, args.interp, args.threads, args.scheme,
+                            getattr(args, "material", "elastic"), getattr(args, "bodies", 1), t)
+            pups[t].append(rec["pups"])
+            print(json.dumps(rec), flush=True)
+    if len(transfers) > 1:
+        med = {t: float(np.median(v)) for t, v in pups.items()}
+        print(json.dumps({"median_pups": med, "rounds": rounds,
+                          "ratio": {t: med[t] / med[transfers[0]] for t in transfers}}),
+              flush=True)
     return 0

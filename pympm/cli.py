@@ -112,6 +112,11 @@ def parser(prog="pympm"):
     b.add_argument("--material", choices=tuple(MATERIALS), default="elastic",
                    help="elastic block (default), or the seed's sand or clay, (nearly) "
                         "fully plastic")
+    b.add_argument("--transfer", default="flip",
+                   help="velocity transfer: flip, apic or tpic; a comma list (flip,apic) "
+                        "times them in turn, interleaved, --rounds times each")
+    b.add_argument("--rounds", type=int, default=3,
+                   help="runs of each transfer of a --transfer list (default 3)")
     b.set_defaults(func=cmd_bench)
 
     c = sub.add_parser("convert", help="write one snapshot of an HDF5 run as VTU or legacy VTK "

@@ -1,7 +1,9 @@
 """Checkpoint and restart (pympm.checkpoint): a run killed with SIGKILL at a
 random moment and resumed from its last checkpoint ends bit for bit where
 the uninterrupted run ends, for an elastic scene, two bodies in contact, a
-Mohr-Coulomb scene and one where the dilation cut-off creates bodies."""
+Mohr-Coulomb scene, one where the dilation cut-off creates bodies and two
+bodies in contact on a moving base under the APIC transfer (whose particles
+carry the affine field)."""
 import hashlib
 import os
 import random
@@ -18,8 +20,8 @@ import pytest
 import pympm
 from pympm import geometry
 
-SCENES = ("elastic", "contact", "mohr_coulomb", "cutoff")
-STEPS = {"elastic": 3000, "contact": 2500, "mohr_coulomb": 2500, "cutoff": 2500}
+SCENES = ("elastic", "contact", "mohr_coulomb", "cutoff", "apic")
+STEPS = {"elastic": 3000, "contact": 2500, "mohr_coulomb": 2500, "cutoff": 2500, "apic": 2500}
 EVERY = 100                       # steps between checkpoints
 SEED = 20261217
 
@@ -27,25 +29,26 @@ SEED = 20261217
 def scene(kind):
     """A small scene of each kind (about 1 000 points)."""
     grid = pympm.Grid(h=0.05, nx=40, ny=24, bc={"xmin": "slip", "xmax": "slip", "ymin": "fixed"})
-    contact = pympm.Contact(friction=0.3) if kind in ("contact", "cutoff") else None
-    sc = pympm.Scene(grid, interp="ugimp", dt=2e-4, gravity=(0.0, -9.81), contact=contact)
-    soil = (pympm.Elastic(2e6, 0.3, 1800) if kind in ("elastic", "contact") else
+    contact = pympm.Contact(friction=0.3) if kind in ("contact", "cutoff", "apic") else None
+    sc = pympm.Scene(grid, interp="ugimp", dt=2e-4, gravity=(0.0, -9.81), contact=contact,
+                     transfer="apic" if kind == "apic" else "flip")
+    soil = (pympm.Elastic(2e6, 0.3, 1800) if kind in ("elastic", "contact", "apic") else
             pympm.MohrCoulomb(2e6, 0.3, 1800, c=0.0, phi=30, psi=10, e0=0.5,
                               e_max=0.52 if kind == "cutoff" else 0.0))
     sc.add_particles(geometry.rectangle(0.2, 0.0, 1.6, 0.4, h=0.05), soil, body=0)
-    if kind in ("contact", "cutoff"):
+    if kind in ("contact", "cutoff", "apic"):
         sc.add_particles(geometry.rectangle(0.4, 0.4, 0.9, 0.7, h=0.05),
                          pympm.Elastic(1e6, 0.3, 1000), body=1, velocity=(1.0, 0.0))
     sim = sc.build()
-    if kind in ("mohr_coulomb", "cutoff"):
+    if kind in ("mohr_coulomb", "cutoff", "apic"):
         sim.add_velocity_region((0.0, 2.0, -0.01, 0.06), vx=0.5)  # a moving base
     return sim
 
 
 def digest(sim):
     h = hashlib.sha256()
-    for name in ("pos", "vel", "F", "stress", "state", "mass", "vol0", "half0", "body"):
-        h.update(np.ascontiguousarray(getattr(sim, name)).tobytes())
+    for name, view in sim.fields().items():  # affine too where the particles carry it
+        h.update(np.ascontiguousarray(view).tobytes())
     h.update(np.array([sim.time, sim.step]).tobytes())
     return h.hexdigest()
 
