@@ -12,24 +12,30 @@
  *     D_p = sum_i N_ip (x_i - x_p)(x_i - x_p)^T,
  * with D_p from the stencil of the P2G (the next step's).  Storing B, not
  * C = B D^-1, is what conserves angular momentum exactly when D_p changes
- * with the particle's position (uGIMP, Gauss-GIMP, bilinear hats): the
+ * with the particle's position (uGIMP, Gauss-GIMP with n >= 2 points): the
  * grid's angular momentum after P2G is sum_p m_p (x_p x v_p + B_p:eps),
- * the same as after the previous G2P.  For the bilinear hats of one cell
- * (MPM, gauss1) D_p = diag(a (1 - a), b (1 - b)) h^2 with (a, b) the
- * particle's place in its cell, singular on grid lines, but
- * N_ip D_p^-1 (x_i - x_p) = dN_ip (the identity Jiang et al. note for
- * multilinear weights), so the scatter is m_p (N_ip v_p + B_p dN_ip) with
- * no inverse, and in G2P B_p = L_p D_p with the velocity gradient
- * L_p = sum_i v_i (x) dN_ip.
+ * the same as after the previous G2P.  It reproduces an affine velocity
+ * field exactly only where D_p is constant; for these schemes D_p is
+ * bounded below (uGIMP: D >= l^2/3 with the domain half-size l; Gauss:
+ * D >= F sum_q w_q dx0_q dx0_q^T F^T) and changes little in a step.
+ *
+ * For the bilinear hats of one cell (MPM, gauss1) D_p = diag(a (1 - a),
+ * b (1 - b)) h^2, with (a, b) the particle's place in its cell, is singular
+ * on grid lines: B_p D_p^-1 with D_p of the next step amplifies the affine
+ * part by D_old / D_new, without bound near a node (measured: the disks of
+ * verification/cases/disks.py gained energy and inverted a particle, det F
+ * <= 0, at step 3208 on h = 0.05).  There APIC takes the C form of Jiang et
+ * al. for multilinear weights, C_p = B_p D_p^-1 at the G2P stencil, which
+ * by N_ip D_p^-1 (x_i - x_p) = dN_ip is the velocity gradient
+ * sum_i v_i (x) dN_ip and needs no inverse: the same transfer as TPIC
+ * below.  It reproduces affine fields exactly and conserves angular
+ * momentum up to m_p C_p (D_new - D_old):eps per step.
  *
  * TPIC (Nakamura, Matsumura & Mizutani 2023, "Taylor particle-in-cell
  * transfer and kernel correction for material point method", CMAME 403,
- * 115720): the particle carries its velocity gradient C_p = L_p (the
- * first-order Taylor term of the grid velocity about x_p) and scatters
- * m_p N_ip (v_p + C_p (x_i - x_p)).  For bilinear hats C_p = B_p D_p^-1 with
- * the D_p of the G2P stencil: APIC's C form, which conserves angular
- * momentum only where D_p does not change between the G2P and the next
- * P2G. */
+ * 115720): the particle carries its velocity gradient C_p = sum_i v_i (x)
+ * dN_ip (the first-order Taylor term of the grid velocity about x_p) and
+ * scatters m_p N_ip (v_p + C_p (x_i - x_p)), for every scheme. */
 #ifndef MPM_AFFINE_H
 #define MPM_AFFINE_H
 
@@ -89,9 +95,12 @@
         }                                                                                 \
     } while (0)
 
-/* The stencil is the bilinear hats of one cell (MPM, gauss1: one 2 x 2
- * block of weight 1), for which N_ip D_p^-1 (x_i - x_p) = dN_ip. */
-#define MPM_AFFINE_HATS(W, K) ((W) == 2 && (K) == 4)
+/* The form of transfer A on a stencil of shape (W, K): MPM_TRANSFER_APIC
+ * (B carried, D^-1 at the P2G) or MPM_TRANSFER_TPIC (the velocity gradient
+ * C carried), which APIC takes on the bilinear hats of one cell (MPM,
+ * gauss1: one 2 x 2 block, K = 4). */
+#define MPM_AFFINE_FORM(A, W, K) \
+    ((A) == MPM_TRANSFER_APIC && !((W) == 2 && (K) == 4) ? MPM_TRANSFER_APIC : MPM_TRANSFER_TPIC)
 
 /* D_p = sum_i N_ip (x_i - x_p)(x_i - x_p)^T as (xx, xy, yy). */
 MPM_INLINE void mpm_affine_D(const mpm_sim *s, int64_t p, double xr, double yr, double D[3],
@@ -142,19 +151,8 @@ MPM_INLINE void mpm_affine_momentum(const mpm_sim *s, int64_t p, int A, double *
                                     double yr, const double M[4], const int W, const int K)
 {
     const double mvx = m * vx, mvy = m * vy;
-    if (A == MPM_TRANSFER_APIC && MPM_AFFINE_HATS(W, K)) {
-        /* m_p (N_ip v_p + B_p dN_ip) */
-        const double b0 = m * M[0], b1 = m * M[1], b2 = m * M[2], b3 = m * M[3];
-        MPM_FOR_ENTRIES(s, p, W, K, {
-            double *q = mp + 4 * (size_t)nd;
-            q[0] += w * mm;
-            q[1] += w * mvx + (b0 * gx + b1 * gy);
-            q[2] += w * mvy + (b2 * gx + b3 * gy);
-        });
-        return;
-    }
     double a[4];
-    mpm_affine_matrix(s, p, A, m, xr, yr, M, a, W, K);
+    mpm_affine_matrix(s, p, MPM_AFFINE_FORM(A, W, K), m, xr, yr, M, a, W, K);
     MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
         double *q = mp + 4 * (size_t)nd;
         q[0] += w * mm;
@@ -163,8 +161,9 @@ MPM_INLINE void mpm_affine_momentum(const mpm_sim *s, int64_t p, int A, double *
     });
 }
 
-/* G2P of transfer A for particle p: the new affine matrix into M (APIC: B
- * = sum_i N_ip w_i (x_i - x_p)^T; TPIC: C = sum_i w_i (x) dN_ip) from the
+/* G2P of transfer A for particle p: the new affine matrix into M (APIC
+ * form: B = sum_i N_ip w_i (x_i - x_p)^T; TPIC form: C = sum_i w_i (x)
+ * dN_ip) from the
  * updated nodal velocities w (pairs at stride ws in val), with (xr, yr)
  * the position of the stencil.  Returns 1 when L (row-major) now holds the
  * velocity gradient of w (it was needed here), else 0. */
@@ -172,21 +171,9 @@ MPM_INLINE int mpm_affine_gather(const mpm_sim *s, int64_t p, int A, const doubl
                                  int ws, double xr, double yr, double M[4], double L[4],
                                  const int W, const int K)
 {
-    if (A == MPM_TRANSFER_TPIC) {
+    if (MPM_AFFINE_FORM(A, W, K) == MPM_TRANSFER_TPIC) {
         mpm_gather_L(s, p, val, ws, L, W, K);
         for (int c = 0; c < 4; c++) M[c] = L[c];
-        return 1;
-    }
-    if (MPM_AFFINE_HATS(W, K)) {
-        /* B = L D with D = diag(Sx0 Sx1, Sy0 Sy1) h^2 (the block's weight is 1) */
-        mpm_gather_L(s, p, val, ws, L, W, K);
-        const double *t = s->sw + (size_t)p * MPM_TP_VALS(2);
-        const double h2 = s->g.h * s->g.h;
-        const double dxx = h2 * (t[0] * t[1]), dyy = h2 * (t[2] * t[3]);
-        M[0] = L[0] * dxx;
-        M[1] = L[1] * dyy;
-        M[2] = L[2] * dxx;
-        M[3] = L[3] * dyy;
         return 1;
     }
     double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0;

@@ -43,7 +43,8 @@ typedef enum {
                             * B_p = sum_i N_ip v_i (x_i - x_p)^T (MPM_FIELD_AFFINE) and
                             * scatters m_p N_ip (v_p + B_p D_p^-1 (x_i - x_p)),
                             * D_p = sum_i N_ip (x_i - x_p)(x_i - x_p)^T; conserves
-                            * angular momentum */
+                            * angular momentum.  On the bilinear hats of MPM and gauss1
+                            * (D_p singular on grid lines) the C form, the same as TPIC */
     MPM_TRANSFER_TPIC = 2  /* Taylor PIC (Nakamura et al. 2023): each particle carries the
                             * velocity gradient C_p = sum_i v_i (x) dN_ip (MPM_FIELD_AFFINE)
                             * and scatters m_p N_ip (v_p + C_p (x_i - x_p)) */
@@ -99,9 +100,10 @@ typedef enum {
     MPM_FIELD_MATERIAL = 7, /* int32 (1, n): material id (index of mpm_sim_add_material) */
     MPM_FIELD_BODY = 8,     /* int32 (1, n): body id */
     MPM_FIELD_STATE = 9,    /* double (n_state, n): per-material state variables */
-    MPM_FIELD_AFFINE = 10,  /* double (4, n), row-major 2 x 2, with transfer APIC (B_p
-                             * [m^2/s]) or TPIC (C_p [1/s]); NULL until a scene first uses
-                             * one of them (then kept, zero after a change of transfer) */
+    MPM_FIELD_AFFINE = 10,  /* double (4, n), row-major 2 x 2: B_p [m^2/s] of APIC (uGIMP,
+                             * Gauss n >= 2) or C_p [1/s] of TPIC (and APIC on MPM,
+                             * gauss1); NULL until a scene first uses one of them (then
+                             * kept, zero after a change of transfer or interpolation) */
     MPM_FIELD_COUNT = 11
 } mpm_field;
 

@@ -162,9 +162,12 @@ mpm_status mpm_sim_set_solver(mpm_ctx *ctx, mpm_sim *s, const mpm_solver_spec *s
     MPM_TRY(mpm_interp_setup(ctx, &d, solver->interp, solver->gauss_n));
     if (d.ni != s->interp.ni || d.nd != s->interp.nd) MPM_TRY(stencil_alloc(ctx, s, &d));
     /* the affine field, once allocated, stays (views of it may be held);
-     * B and C are not each other, so a change of transfer zeroes it */
+     * B and C are not each other (affine.h: which one depends on the
+     * transfer and the interpolation), so a change of either zeroes it */
     if (solver->transfer != MPM_TRANSFER_FLIP) MPM_TRY(mpm_particles_affine(ctx, &s->p));
-    if (s->p.affine && solver->transfer != s->solver.transfer)
+    if (s->p.affine && (solver->transfer != s->solver.transfer ||
+                        solver->interp != s->solver.interp ||
+                        solver->gauss_n != s->solver.gauss_n))
         memset(s->p.affine, 0, 4 * (size_t)s->p.n * sizeof(double));
     s->interp = d;
     s->solver = *solver;

@@ -77,6 +77,7 @@ class Params:
     interp: str = "ugimp"           # "mpm", "ugimp", "gauss1".."gauss4"
     scheme: str = "usf"             # "usf", "usl", "musl"
     pic: float = 0.0                # PIC fraction of the velocity update [-], 0 = FLIP
+    transfer: str = "flip"          # "flip", "apic", "tpic" (pympm.solver.KEYS)
     contact: bool = True            # multi-body contact (False: one shared field)
     friction: float = 0.0           # Coulomb coefficient between the disks [-]
     normals: str = "colour"         # contact normals (pympm.Contact)
@@ -168,7 +169,8 @@ def setup(p):
     contact = (pympm.Contact(friction=p.friction, normals=p.normals, gap=p.gap,
                              min_share=p.min_share, detect=p.detect) if p.contact else None)
     sc = pympm.Scene(grid, interp=p.interp, scheme=p.scheme, dt=p.dt, pic=p.pic,
-                     mass_tol=p.mass_tol, threads=p.threads, contact=contact)
+                     mass_tol=p.mass_tol, threads=p.threads, contact=contact,
+                     transfer=p.transfer)
     mat = material(p)
     sc.add_particles(disk(*p.c1, p.radius, h=p.h, ppc=p.ppc), mat, velocity=(p.v, p.v), body=0)
     sc.add_particles(disk(*p.c2, p.radius, h=p.h, ppc=p.ppc), mat, velocity=(-p.v, -p.v), body=1)
