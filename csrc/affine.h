@@ -95,6 +95,31 @@
         }                                                                                 \
     } while (0)
 
+/* The tensor-product blocks of particle p's stencil (W > 0) with the
+ * factors of MPM_TP_BLOCK and the node offsets ox[i] = x_{b+i} - xr,
+ * oy[j] = y_{b+j} - yr of the block's columns and rows from the reference
+ * position (as MPM_FOR_ENTRIES_AT computes them), for the sums that factor
+ * by rows. */
+#define MPM_AFFINE_WMAX 4
+#define MPM_AFFINE_BLOCKS(s, p, xr, yr, W, K, ...)                                       \
+    do {                                                                                  \
+        const double h_ = (s)->g.h;                                                       \
+        const double ur_ = ((xr) - (s)->g.ox) * (s)->g.inv_h + MPM_PAD;                   \
+        const double vr_ = ((yr) - (s)->g.oy) * (s)->g.inv_h + MPM_PAD;                   \
+        const int64_t nx_ = (s)->g.nxn;                                                   \
+        const int nb_ = (W) ? (K) / ((W) * (W)) : 0;                                      \
+        for (int bl_ = 0; bl_ < nb_; bl_++) {                                             \
+            MPM_TP_BLOCK(s, p, W, nb_, bl_);                                              \
+            const int64_t bj_ = (int64_t)b_ / nx_, bi_ = (int64_t)b_ - bj_ * nx_;         \
+            double ox[MPM_AFFINE_WMAX], oy[MPM_AFFINE_WMAX];                              \
+            for (int i_ = 0; i_ < (W); i_++) {                                            \
+                ox[i_] = h_ * ((double)(bi_ + i_) - ur_);                                 \
+                oy[i_] = h_ * ((double)(bj_ + i_) - vr_);                                 \
+            }                                                                             \
+            __VA_ARGS__                                                                   \
+        }                                                                                 \
+    } while (0)
+
 /* The form of transfer A on a stencil of shape (W, K): MPM_TRANSFER_APIC
  * (B carried, D^-1 at the P2G) or MPM_TRANSFER_TPIC (the velocity gradient
  * C carried), which APIC takes on the bilinear hats of one cell (MPM,
@@ -107,11 +132,29 @@ MPM_INLINE void mpm_affine_D(const mpm_sim *s, int64_t p, double xr, double yr, 
                              const int W, const int K)
 {
     double d0 = 0.0, d1 = 0.0, d2 = 0.0;
-    MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
-        d0 += w * dx * dx;
-        d1 += w * dx * dy;
-        d2 += w * dy * dy;
-    });
+    if (W) {
+        /* per block the sums factor: sum Sx Sy dx^2 = (sum Sx dx^2)(sum Sy), ... */
+        MPM_AFFINE_BLOCKS(s, p, xr, yr, W, K, {
+            double sx = 0.0, sxd = 0.0, sxdd = 0.0, sy = 0.0, syd = 0.0, sydd = 0.0;
+            for (int i = 0; i < W; i++) {
+                sx += Sx[i];
+                sxd += Sx[i] * ox[i];
+                sxdd += Sx[i] * ox[i] * ox[i];
+                sy += Sy[i];
+                syd += Sy[i] * oy[i];
+                sydd += Sy[i] * oy[i] * oy[i];
+            }
+            d0 += sxdd * sy;
+            d1 += sxd * syd;
+            d2 += sx * sydd;
+        });
+    } else {
+        MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
+            d0 += w * dx * dx;
+            d1 += w * dx * dy;
+            d2 += w * dy * dy;
+        });
+    }
     D[0] = d0;
     D[1] = d1;
     D[2] = d2;
@@ -153,6 +196,26 @@ MPM_INLINE void mpm_affine_momentum(const mpm_sim *s, int64_t p, int A, double *
     const double mvx = m * vx, mvy = m * vy;
     double a[4];
     mpm_affine_matrix(s, p, MPM_AFFINE_FORM(A, W, K), m, xr, yr, M, a, W, K);
+    if (W) {
+        /* row by row: N (m v + A d) = Sy (Sx (m v + A_y dy) + A_x Sx dx) */
+        MPM_AFFINE_BLOCKS(s, p, xr, yr, W, K, {
+            double sm[MPM_AFFINE_WMAX], sd[MPM_AFFINE_WMAX];
+            for (int i = 0; i < W; i++) {
+                sm[i] = Sx[i] * mm;
+                sd[i] = Sx[i] * ox[i];
+            }
+            for (int j = 0; j < W; j++) {
+                double *restrict row = mp + 4 * (b_ + (size_t)(j * nxn_));
+                const double px = mvx + a[1] * oy[j], py = mvy + a[3] * oy[j];
+                for (int i = 0; i < W; i++) {
+                    row[4 * i] += Sy[j] * sm[i];
+                    row[4 * i + 1] += Sy[j] * (Sx[i] * px + a[0] * sd[i]);
+                    row[4 * i + 2] += Sy[j] * (Sx[i] * py + a[2] * sd[i]);
+                }
+            }
+        });
+        return;
+    }
     MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
         double *q = mp + 4 * (size_t)nd;
         q[0] += w * mm;
@@ -177,7 +240,26 @@ MPM_INLINE int mpm_affine_gather(const mpm_sim *s, int64_t p, int A, const doubl
         return 1;
     }
     double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0;
-    MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
+    if (W) {
+        /* row by row: sum_j Sy (sum_i Sx w dx, dy sum_i Sx w) */
+        MPM_AFFINE_BLOCKS(s, p, xr, yr, W, K, {
+            for (int j = 0; j < W; j++) {
+                const double *restrict row = val + (size_t)ws * (b_ + (size_t)(j * nxn_));
+                double rx = 0.0, ry = 0.0, rxd = 0.0, ryd = 0.0;
+                for (int i = 0; i < W; i++) {
+                    const double wx = Sx[i] * row[ws * i], wy = Sx[i] * row[ws * i + 1];
+                    rx += wx;
+                    ry += wy;
+                    rxd += wx * ox[i];
+                    ryd += wy * ox[i];
+                }
+                b0 += Sy[j] * rxd;
+                b1 += Sy[j] * oy[j] * rx;
+                b2 += Sy[j] * ryd;
+                b3 += Sy[j] * oy[j] * ry;
+            }
+        });
+    } else MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, {
         const double *q = val + (size_t)ws * (size_t)nd;
         const double wx = w * q[0], wy = w * q[1];
         b0 += wx * dx;

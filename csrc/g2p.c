@@ -69,7 +69,9 @@ MPM_INLINE void update_k(mpm_sim *s, int64_t p, int with_stress, pass_result *r,
     }
 }
 
-MPM_HOT mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
+/* The affine transfers' pass, apart from FLIP's (whose parallel region
+ * stays as it was without them). */
+MPM_HOT static pass_result affine_update(mpm_sim *s, int with_stress)
 {
     pass_result all = {{-1, MPM_OK}, 0.0};
 #pragma omp parallel num_threads(s->nthreads)
@@ -77,6 +79,24 @@ MPM_HOT mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
         pass_result mine = {{-1, MPM_OK}, 0.0};
         MPM_SWITCH_TRANSFER(s, MPM_SWITCH_STENCIL, s, MPM_PARTICLE_LOOP, s, update_k,
                             with_stress, &mine);
+#pragma omp critical(mpm_g2p_affine)
+        pass_merge(&all, &mine);
+    }
+    return all;
+}
+
+MPM_HOT mpm_fault mpm_g2p_update(mpm_sim *s, int with_stress)
+{
+    pass_result all = {{-1, MPM_OK}, 0.0};
+    if (s->solver.transfer != MPM_TRANSFER_FLIP) {
+        all = affine_update(s, with_stress);
+        s->smax = all.smax;
+        return all.fault;
+    }
+#pragma omp parallel num_threads(s->nthreads)
+    {
+        pass_result mine = {{-1, MPM_OK}, 0.0};
+        MPM_SWITCH_STENCIL(s, MPM_PARTICLE_LOOP, s, update_k, with_stress, &mine, 0);
 #pragma omp critical(mpm_g2p)
         pass_merge(&all, &mine);
     }

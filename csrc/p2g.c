@@ -86,9 +86,10 @@ MPM_INLINE void mass_momentum_force_k(const mpm_sim *s, int64_t p, int with_forc
     if (with_force) force_k(s, p, bx, by, NULL, 0.0, W, K);
 }
 
-MPM_HOT void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
+/* The affine transfers' passes, apart from FLIP's (whose parallel regions
+ * stay as they were without them). */
+MPM_HOT static void affine_mass_momentum(mpm_sim *s, int with_force, double bx, double by)
 {
-    const double bx = s->solver.gravity[0], by = s->solver.gravity[1];
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
         MPM_SWITCH_TRANSFER(s, MPM_SWITCH_STENCIL, s, MPM_COLOURED_LOOP, s,
@@ -96,11 +97,36 @@ MPM_HOT void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
     }
 }
 
-MPM_HOT void mpm_p2g_momentum(mpm_sim *s)
+MPM_HOT static void affine_momentum(mpm_sim *s)
 {
 #pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
     {
         MPM_SWITCH_TRANSFER(s, MPM_SWITCH_STENCIL, s, MPM_COLOURED_LOOP, s, mass_momentum_k, 0);
+    }
+}
+
+MPM_HOT void mpm_p2g_mass_momentum(mpm_sim *s, int with_force)
+{
+    const double bx = s->solver.gravity[0], by = s->solver.gravity[1];
+    if (s->solver.transfer != MPM_TRANSFER_FLIP) {
+        affine_mass_momentum(s, with_force, bx, by);
+        return;
+    }
+#pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
+    {
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, mass_momentum_force_k, with_force, bx, by, 0);
+    }
+}
+
+MPM_HOT void mpm_p2g_momentum(mpm_sim *s)
+{
+    if (s->solver.transfer != MPM_TRANSFER_FLIP) {
+        affine_momentum(s);
+        return;
+    }
+#pragma omp parallel num_threads(MPM_COLOUR_THREADS(s))
+    {
+        MPM_SWITCH_STENCIL(s, MPM_COLOURED_LOOP, s, mass_momentum_k, 0, 0);
     }
 }
 
