@@ -118,3 +118,20 @@ def test_displacement_test_engages_at_the_touch(h):
     assert 0.75 < case.rebound_ratio(r) < 0.95, case.rebound_ratio(r)
     assert abs(case.energy_loss(r)) < 0.1, case.energy_loss(r)
     assert r.distance[-1] > 2 * r.params.radius + r.params.h
+
+
+@pytest.mark.parametrize("interp", ["ugimp", "mpm", "gauss2"])
+@pytest.mark.parametrize("h", [0.05, 0.025])
+def test_apic_collision(h, interp):
+    """The collision under APIC with no PIC blend: it completes, momentum to
+    round-off, energy never gained, the loss as measured (APIC_LOSS, within
+    5 % of it); issue 16's 2 % per contact is the xfail below."""
+    r = case.run(replace(case.Params(), h=h, interp=interp, transfer="apic"))
+    assert not r.failure, r.failure
+    assert case.momentum_error(r) <= case.TOL, case.momentum_error(r)
+    assert r.total.max() <= r.total[0] * (1 + case.APIC_GAIN[interp]), r.total.max() / r.total[0]
+    loss = case.energy_loss(r)
+    assert abs(loss - case.APIC_LOSS[h][interp]) < 0.05 * case.APIC_LOSS[h][interp], loss
+    if loss > case.APIC_TARGET:
+        pytest.xfail(f"APIC loses {loss:.3f} of the energy in the collision at h = {h} "
+                     f"({interp}); the target is {case.APIC_TARGET}")

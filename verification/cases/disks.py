@@ -119,6 +119,25 @@ GRID_LOSS = {0.05: 0.10, 0.025: 0.08, 0.0125: 0.04}
 # default contact.  With min_share = 0 uGIMP and MPM failed on 80 x 80 cells
 # (det F <= 0 after the rebound), with 0.01 uGIMP still did.
 GRID_FAILS = {}
+# APIC without a PIC blend (transfer="apic", pic = 0; issue 16 asks for at
+# most 2 % lost per contact at h = 0.05 and 0.025): 1 - E_end / E_0 of one
+# collision, measured for uGIMP / MPM / gauss2 (MPM: APIC's C form, the same
+# transfer as TPIC; csrc/affine.h).  Not met: APIC transfers the velocity
+# from the grid alone and dissipates what the particles' affine fields do
+# not hold, like a PIC blend of about 1 % (PIC_LOSS).  The loss is real
+# dissipation, not energy hidden in the affine part: the grid's kinetic
+# energy after a P2G gives the same figures (0.426 and 0.209 for uGIMP).
+# Without contact (one shared field) uGIMP loses 0.45 at h = 0.05 (FLIP
+# gains 0.12).  It falls about as h.  Momentum stays at round-off (TOL).
+APIC_LOSS = {0.05: {"ugimp": 0.426, "mpm": 0.304, "gauss2": 0.407},
+             0.025: {"ugimp": 0.209, "mpm": 0.173, "gauss2": 0.216}}
+APIC_TARGET = 0.02
+# Energy above E_0 at any sample, APIC: none for uGIMP and gauss2; MPM's C
+# form gains 0.35 % at h = 0.05 before the contact dissipates it (its
+# affine energy m C D C^T / 2 follows D_p = diag(a (1 - a), b (1 - b)) h^2
+# as the particles cross cells; the bench's falling MPM block inverts a
+# particle at step 170 with it, as FLIP with USL does).
+APIC_GAIN = {"ugimp": 1e-9, "gauss2": 1e-9, "mpm": 0.005}
 KE_DROP = 1e-3                      # relative kinetic-energy drop that marks contact [-]
 # A PIC blend that engages contact correctly (see pic_sweep): pic = 0.01
 # loses 0.417 of the energy (FLIP 0.006); the test asserts > PIC_LOSS.
