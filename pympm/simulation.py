@@ -199,13 +199,8 @@ class Simulation:
                              "[1/s] of tpic (and of apic on mpm and gauss1); zero after a "
                              "change of transfer or interpolation.  Only once the transfer "
                              "is apic or tpic (InvalidInputError before).")
-<<<<<<< HEAD
     material = _field_property("material", "Material ids (n,), int32, read-only.")
     body = _field_property("body", "Body ids (n,), int32, read-only (see :meth:`set_body`).")
-=======
-    material = _field_property("material", "Material ids (1, n), int32, read-only.")
-    body = _field_property("body", "Body ids (1, n), int32, read-only (see :meth:`set_body`).")
->>>>>>> 5873d8a (APIC: the C form on the bilinear hats of one cell (B D^-1 with the next step's D amplified the affine part without bound near nodes); disks Params.transfer)
 
     def fields(self):
         """All particle fields as a dict name -> view (see the properties;
