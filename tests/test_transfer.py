@@ -22,12 +22,6 @@ STEPS = 300
 ROUNDOFF = STEPS * 16 * np.finfo(float).eps
 
 
-def xy(a):
-    """x and y rows of a (2, n) or (n, 2) particle view."""
-    a = np.asarray(a)
-    return (a[0], a[1]) if a.shape[0] == 2 else (a[:, 0], a[:, 1])
-
-
 def spinning_disk(transfer, interp, scheme="usf", pic=0.0):
     grid = pympm.Grid(h=0.05, nx=20, ny=20)
     sc = pympm.Scene(grid, interp=interp, scheme=scheme, dt=1e-3, pic=pic, mass_tol=0.0,
@@ -47,7 +41,7 @@ def grid_angular_momentum_drift(sim, steps=STEPS):
         sim.run(1, progress=False)
         sim.map()
         mom = sim.grid_field("momentum")
-        L.append(np.sum((X[None, :] - 0.5) * mom[1] - (Y[:, None] - 0.5) * mom[0]))
+        L.append(np.sum((X[None, :] - 0.5) * mom[..., 1] - (Y[:, None] - 0.5) * mom[..., 0]))
     L = np.array(L)
     return float(np.max(np.abs(L - L[0])) / abs(L[0]))
 
@@ -79,9 +73,9 @@ def test_affine_field_and_settings():
     assert np.all(np.asarray(sim.affine) == 0.0)
     sim.run(5, progress=False)
     B = np.array(sim.affine)
+    assert B.shape == (sim.n, 4)
     # B_yx - B_xy = W (D_xx + D_yy) > 0 for the spin
-    Bxy, Byx = (B[1], B[2]) if B.shape[0] == 4 else (B[:, 1], B[:, 2])
-    assert np.all(Byx - Bxy > 0.0)
+    assert np.all(B[:, 2] - B[:, 1] > 0.0)
     sim.set_solver(transfer="tpic")            # another matrix: reset
     assert np.all(np.asarray(sim.affine) == 0.0)
     sim.set_solver(transfer="flip")            # kept (views may be held)
@@ -99,8 +93,7 @@ def test_bad_transfer_input():
     sim = spinning_disk("apic", "ugimp")
     with pytest.raises(pympm.InvalidInputError, match="pic"):
         sim.set_solver(pic=0.5)
-    a = np.asarray(sim.affine)
-    a[0, 0] = np.nan
+    sim.affine[0, 0] = np.nan
     with pytest.raises(pympm.NonFiniteError, match="affine"):
         sim.run(1, progress=False)
 

@@ -7,7 +7,7 @@
 static void translation(mpm_ctx *ctx, int interp, int gauss_n, int scheme, double mass_tol)
 {
     mpm_grid_spec g = {{0.0, 0.0}, 0.1, 40, 20, {0, 0, 0, 0}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {interp, gauss_n, scheme, 1e-3, 0.0, {0.0, 0.0}, 0.0, mass_tol, 0, 0.0};
+    mpm_solver_spec v = {interp, gauss_n, scheme, 1e-3, 0.0, {0.0, 0.0}, 0.0, mass_tol, 0, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *s = make_block(ctx, &g, &v, 0.5, 0.5, 5, 5, 2, 1000.0, 1e6, 0.3);
     CHECK(s != NULL, "alloc: %s", mpm_ctx_errmsg(ctx));
     if (!s) return;
@@ -45,7 +45,7 @@ static int run_block(mpm_ctx *ctx, int interp, int q, int scheme, int threads, d
 {
     /* 4608 particles: above the size below which the core runs serially */
     mpm_grid_spec g = {{0.0, 0.0}, 0.05, 70, 40, {MPM_BC_SLIP, MPM_BC_SLIP, MPM_BC_FIXED, MPM_BC_FREE}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.1, {0.0, -9.81}, 0.0, 1e-3, threads, 0.0};
+    mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.1, {0.0, -9.81}, 0.0, 1e-3, threads, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *s = make_block(ctx, &g, &v, 0.3, 0.0, 48, 24, 2, 1000.0, 1e6, 0.3);
     if (!s) return 1;
     double *vel, *pos, *sig, *F;
@@ -86,7 +86,7 @@ static void determinism(mpm_ctx *ctx)
 static void errors(mpm_ctx *ctx)
 {
     mpm_grid_spec g = {{0.0, 0.0}, 0.1, 10, 10, {0, 0, 0, 0}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {MPM_INTERP_MPM, 0, MPM_USF, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 0, 0.0};
+    mpm_solver_spec v = {MPM_INTERP_MPM, 0, MPM_USF, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 0, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *s = NULL;
     mpm_grid_spec bad = g;
     bad.h = -1.0;

@@ -8,7 +8,7 @@ int main(void)
     mpm_ctx_alloc(&ctx);
     /* a 10 x 10-cell block in a 200 x 100-cell box (0.5 % of the box) */
     mpm_grid_spec g = {{0.0, 0.0}, 0.1, 200, 100, {0, 0, MPM_BC_FIXED, 0}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {MPM_INTERP_UGIMP, 0, MPM_USF, 1e-4, 0.0, {0.0, -9.81}, 0.0, 1e-3, 1, 0.0};
+    mpm_solver_spec v = {MPM_INTERP_UGIMP, 0, MPM_USF, 1e-4, 0.0, {0.0, -9.81}, 0.0, 1e-3, 1, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *s = make_block(ctx, &g, &v, 5.0, 0.0, 10, 10, 2, 1000.0, 1e6, 0.3);
     CHECK(s != NULL, "alloc: %s", mpm_ctx_errmsg(ctx));
     mpm_run_spec r = {20, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};

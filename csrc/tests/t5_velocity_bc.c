@@ -24,7 +24,7 @@ static void driven(mpm_ctx *ctx, int interp)
 {
     const double g = 9.81, vx = 0.3, vy = -0.1, dtime = 1e-4;
     mpm_grid_spec gs = {{0.0, 0.0}, 0.1, 30, 30, {0, 0, 0, 0}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {interp, 0, MPM_USF, dtime, 0.0, {0.0, -g}, 0.0, 1e-3, 1, 0.0};
+    mpm_solver_spec v = {interp, 0, MPM_USF, dtime, 0.0, {0.0, -g}, 0.0, 1e-3, 1, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *s = make_block(ctx, &gs, &v, 1.0, 1.5, 5, 5, 2, 1000.0, 1e6, 0.3);
     CHECK(s != NULL, "alloc: %s", mpm_ctx_errmsg(ctx));
     if (!s) return;
@@ -94,7 +94,7 @@ static mpm_sim *resting(mpm_ctx *ctx, int cx, int cy, int threads, int *id)
     const double cp = sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * rho));
     mpm_grid_spec gs = {{0.0, 0.0}, h, cx + 10, cy + 10, {0, 0, 0, 0}, {0, 0, 0, 0}};
     mpm_solver_spec v = {MPM_INTERP_MPM, 0, MPM_USF, 0.2 * 0.5 * h / cp, 0.0, {0.0, -9.81}, 0.5,
-                         1e-3, threads, 0.0};
+                         1e-3, threads, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *s = make_block(ctx, &gs, &v, 5 * h, 5 * h, cx, cy, 2, rho, E, nu);
     if (!s) return NULL;
     /* the node row y = 5 h, all of its width and one node beyond each side */
@@ -167,7 +167,7 @@ static void determinism(mpm_ctx *ctx)
 static void misuse(mpm_ctx *ctx)
 {
     mpm_grid_spec gs = {{0.0, 0.0}, 0.1, 10, 10, {0, 0, 0, 0}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {MPM_INTERP_MPM, 0, MPM_USF, 1e-4, 0.0, {0.0, 0.0}, 0.0, 1e-3, 1, 0.0};
+    mpm_solver_spec v = {MPM_INTERP_MPM, 0, MPM_USF, 1e-4, 0.0, {0.0, 0.0}, 0.0, 1e-3, 1, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *s = make_block(ctx, &gs, &v, 0.2, 0.2, 2, 2, 2, 1000.0, 1e6, 0.3);
     CHECK(s != NULL, "alloc: %s", mpm_ctx_errmsg(ctx));
     if (!s) return;

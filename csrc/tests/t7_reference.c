@@ -259,7 +259,7 @@ static void run_case(mpm_ctx *ctx, int sc, int big, int interp, int q, int schem
     /* PIC fraction 0.05, light-node threshold 0.02; local damping in the
      * Mohr-Coulomb scene */
     const double damping = sc == SC_MOHR_COULOMB ? 0.1 : 0.0;
-    mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.05, {0.0, -9.81}, damping, 0.02, 1, 0.0};
+    mpm_solver_spec v = {interp, q, scheme, 2e-4, 0.05, {0.0, -9.81}, damping, 0.02, 1, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *lib[3] = {NULL, NULL, NULL};
     for (int k = 0; k < 3; k++) {
         if (k == 1 && !big) continue;

@@ -30,7 +30,7 @@ static double urand(unsigned *s)
  * in-plane stress. */
 static mpm_sim *random_scene(mpm_ctx *ctx, const mpm_grid_spec *g, int interp, int q, int threads)
 {
-    mpm_solver_spec v = {interp, q, MPM_USF, 1e-4, 0.0, {0.0, 0.0}, 0.0, 0.0, threads, 0.0};
+    mpm_solver_spec v = {interp, q, MPM_USF, 1e-4, 0.0, {0.0, 0.0}, 0.0, 0.0, threads, 0.0, MPM_TRANSFER_FLIP};
     mpm_sim *s = NULL;
     CHECK_OK(ctx, mpm_sim_alloc(ctx, g, &v, NP, 0, &s));
     if (!s) return NULL;
