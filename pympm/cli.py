@@ -114,6 +114,11 @@ def parser(prog="pympm"):
                         "fully plastic")
     b.add_argument("--fbar", action="store_true",
                    help="F-bar averaging of the volumetric deformation (solver key fbar)")
+    b.add_argument("--transfer", default="flip",
+                   help="velocity transfer: flip, apic or tpic; a comma list (flip,apic) "
+                        "times them in turn, interleaved, --rounds times each")
+    b.add_argument("--rounds", type=int, default=3,
+                   help="runs of each transfer of a --transfer list (default 3)")
     b.set_defaults(func=cmd_bench)
 
     c = sub.add_parser("convert", help="write one snapshot of an HDF5 run as VTU or legacy VTK "
