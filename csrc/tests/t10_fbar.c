@@ -9,7 +9,7 @@
 static void bad_flag(mpm_ctx *ctx)
 {
     mpm_grid_spec g = {{0.0, 0.0}, 0.1, 10, 10, {0, 0, 0, 0}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {MPM_INTERP_MPM, 0, MPM_USF, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 0, 0.0, 2};
+    mpm_solver_spec v = {MPM_INTERP_MPM, 0, MPM_USF, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 0, 0.0, 2, MPM_TRANSFER_FLIP};
     mpm_sim *s = NULL;
     CHECK(mpm_sim_alloc(ctx, &g, &v, 10, 0, &s) == MPM_EINVAL && s == NULL, "fbar = 2 accepted");
     CHECK(strstr(mpm_ctx_errmsg(ctx), "fbar") != NULL, "message without the name: %s",
@@ -31,7 +31,7 @@ static void bad_flag(mpm_ctx *ctx)
 static mpm_sim *one_step(mpm_ctx *ctx, int interp, int q, int scheme, int fbar)
 {
     mpm_grid_spec g = {{0.0, 0.0}, 0.1, 20, 20, {0, 0, 0, 0}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {interp, q, scheme, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 1, 0.0, fbar};
+    mpm_solver_spec v = {interp, q, scheme, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 1, 0.0, fbar, MPM_TRANSFER_FLIP};
     mpm_sim *s = make_block(ctx, &g, &v, 0.5, 0.5, 10, 10, 2, 1000.0, 1e6, 0.3);
     if (!s) return NULL;
     double *vel, *pos;
@@ -98,7 +98,7 @@ static void one_step_properties(mpm_ctx *ctx, int interp, int q, int scheme)
 static int run_block(mpm_ctx *ctx, int interp, int scheme, int threads, double *out, int64_t nout)
 {
     mpm_grid_spec g = {{0.0, 0.0}, 0.05, 70, 40, {MPM_BC_SLIP, MPM_BC_SLIP, MPM_BC_FIXED, MPM_BC_FREE}, {0, 0, 0, 0}};
-    mpm_solver_spec v = {interp, 0, scheme, 2e-4, 0.1, {0.0, -9.81}, 0.0, 1e-3, threads, 0.0, 1};
+    mpm_solver_spec v = {interp, 0, scheme, 2e-4, 0.1, {0.0, -9.81}, 0.0, 1e-3, threads, 0.0, 1, MPM_TRANSFER_FLIP};
     mpm_sim *s = make_block(ctx, &g, &v, 0.3, 0.0, 48, 24, 2, 1000.0, 1e6, 0.45);
     if (!s) return 1;
     double *vel, *pos, *sig, *F;

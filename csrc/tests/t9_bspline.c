@@ -207,7 +207,7 @@ static void misuse(mpm_ctx *ctx)
                   "interp %d: a particle at (%g, %g) outside the padded grid not reported", interp, q[0], q[1]);
         }
     /* an unknown scheme is refused, the message listing the known ones */
-    mpm_solver_spec v = {MPM_INTERP_CPDI + 1, 0, MPM_USF, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 0, 0.0, 0};
+    mpm_solver_spec v = {MPM_INTERP_CPDI + 1, 0, MPM_USF, 1e-3, 0.0, {0.0, 0.0}, 0.0, 1e-3, 0, 0.0, 0, MPM_TRANSFER_FLIP};
     mpm_sim *s = NULL;
     CHECK(mpm_sim_alloc(ctx, &G, &v, 4, 0, &s) == MPM_EINVAL && s == NULL,
           "solver with an unknown interpolation not refused");
