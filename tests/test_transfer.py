@@ -46,9 +46,10 @@ def grid_angular_momentum_drift(sim, steps=STEPS):
     return float(np.max(np.abs(L - L[0])) / abs(L[0]))
 
 
-@pytest.mark.parametrize("interp", ["ugimp", "gauss2"])
+@pytest.mark.parametrize("interp", ["ugimp", "gauss2", "bspline2", "bspline3", "cpdi"])
 @pytest.mark.parametrize("scheme", ["usf", "usl", "musl"])
 def test_apic_conserves_angular_momentum(interp, scheme):
+    # measured (USF): bspline2 4.3e-16, bspline3 4.4e-14, cpdi 1.1e-15
     assert grid_angular_momentum_drift(spinning_disk("apic", interp, scheme)) < ROUNDOFF
 
 
