@@ -99,7 +99,7 @@ $(NOOMP)/.stamp: $(PKG_DEPS) $(STAMP) | gsl
 # out of tests takes queued ones from the other (worksteal).
 PYTEST_WORKERS ?= auto
 test: setup lib py ctest
-	$(VPY) -m pytest -q -n $(PYTEST_WORKERS) --dist worksteal -m "not slow" $(TESTDIRS)
+	$(VPY) -m pytest -q -n $(PYTEST_WORKERS) --dist worksteal --durations=15 -m "not slow" $(TESTDIRS)
 	$(MAKE) --no-print-directory wheel-check
 
 # The package as a user gets it: `pip wheel .` (portable build), installed
