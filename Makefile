@@ -96,10 +96,14 @@ $(NOOMP)/.stamp: $(PKG_DEPS) $(STAMP) | gsl
 
 # ------------------------------------------------------------------ tests
 # pytest-xdist: one worker per core (PYTEST_WORKERS); a worker that runs
-# out of tests takes queued ones from the other (worksteal).
+# out of tests takes queued ones from the other (worksteal).  Each worker
+# runs one OpenMP thread by default (OMP_NUM_THREADS=1): two workers of two
+# threads each on two cores made the threaded tests wait at every barrier
+# (the footing case took 50 s instead of 6 s).  Tests that ask for threads
+# explicitly (the determinism tests) still get them.
 PYTEST_WORKERS ?= auto
 test: setup lib py ctest
-	$(VPY) -m pytest -q -n $(PYTEST_WORKERS) --dist worksteal --durations=15 -m "not slow" $(TESTDIRS)
+	OMP_NUM_THREADS=1 $(VPY) -m pytest -q -n $(PYTEST_WORKERS) --dist worksteal --durations=15 -m "not slow" $(TESTDIRS)
 	$(MAKE) --no-print-directory wheel-check
 
 # The package as a user gets it: `pip wheel .` (portable build), installed

@@ -120,7 +120,7 @@ class Params:
 
 QUICK = {}                      # the default run is already quick (about 10 s)
 NS = (4, 8, 16)                 # resolutions of the notebook's refinement table
-QUICK_NS = (4, 6)
+QUICK_NS = (4, 8)              # includes the default n: the notebook reuses that run
 NQ = 2.0 + np.pi
 # The issue's requirement: limit load within 10 % of (2 + pi) c at the
 # default resolution.
@@ -272,12 +272,14 @@ def nu_sensitivity(params=None, nus=NU_PAIR):
     return q[1] / q[0] - 1.0
 
 
-def sweep(params=None, ns=NS):
-    """Limit load, error, steps and wall time for each resolution n (cells per B/2)."""
+def sweep(params=None, ns=NS, runner=None):
+    """Limit load, error, steps and wall time for each resolution n (cells per
+    B/2); ``runner`` (default :func:`run`) runs one Params."""
     p0 = params or Params()
+    runner = runner or run
     rows = []
     for n in ns:
-        r = run(replace(p0, n=n))
+        r = runner(replace(p0, n=n))
         rows.append({"n": n, "h": cell_size(r.params), "result": r, "qu": limit_load(r),
                      "err": error(r), "kin": kinetic_ratio(r), "steps": r.steps,
                      "wall": r.wall, "particles": r.n_particles})
