@@ -183,7 +183,7 @@ $(ASAN_SITE)/.stamp: $(PKG_DEPS) $(STAMP) | gsl
 # derandomized so that a failure is reproduced by the same command.
 fuzz: setup py
 	@start=$$(date +%s); \
-	PYMPM_FUZZ=fuzz $(VPY) -m pytest -q -p no:cacheprovider tests/test_fuzz.py && \
+	PYMPM_FUZZ=fuzz $(VPY) -m pytest -q -s -p no:cacheprovider tests/test_fuzz.py && \
 	echo "fuzz: $$(( $$(date +%s) - start )) s"
 
 # ------------------------------------------------------------------ report
