@@ -142,14 +142,20 @@ ASAN_OBJS := $(patsubst csrc/%.c,$(ASAN)/obj/%.o,$(SRCS))
 ASAN_CTESTS := $(patsubst csrc/tests/%.c,$(ASAN)/tests/%,$(wildcard csrc/tests/t*.c))
 # GOMP_SPINCOUNT as pympm/_core.py sets it for Python: the C tests' 2-thread
 # runs otherwise spin-wait for their partner on a loaded machine.
+# MPM_TEST_SHORT: the C tests' long determinism runs take a tenth of their
+# steps (csrc/tests/check.h); every code path still runs.
 ASAN_ENV  = ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
-            UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 GOMP_SPINCOUNT=10000
+            UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 GOMP_SPINCOUNT=10000 \
+            MPM_TEST_SHORT=1
 # test_walls: minutes even unsanitized; test_package: the installed package
 # and wheel, not the copy in $(ASAN_SITE).
 SAN_SKIP := test_walls.py test_package.py
 SAN_TESTS = $(filter-out $(addprefix tests/,$(SAN_SKIP) paraview_check.py),$(wildcard tests/test_*.py))
 
-sanitize: setup $(ASAN_CTESTS) $(ASAN_SITE)/.stamp
+# The sanitized C tests and package are built side by side (-j2) once setup
+# has installed GSL and the venv.
+sanitize: setup
+	@$(MAKE) --no-print-directory -j2 $(ASAN_CTESTS) $(ASAN_SITE)/.stamp
 	@start=$$(date +%s); set -e; \
 	for t in $(ASAN_CTESTS); do echo "== $$t"; $(ASAN_ENV) ./$$t; done; \
 	echo "sanitize: C tests passed in $$(( $$(date +%s) - start )) s"; \

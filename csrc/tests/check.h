@@ -28,6 +28,15 @@ static int checks_run, checks_failed;
         CHECK(st_ == MPM_OK, "%s -> %s: %s", #expr, mpm_strerror(st_), mpm_ctx_errmsg(ctx)); \
     } while (0)
 
+/* Step count of a long run: `steps`, or a tenth of it (at least 10) when
+ * MPM_TEST_SHORT is set (make sanitize: the sanitizers look at every code
+ * path of a step, not at how long the run is). */
+static inline int64_t test_steps(int64_t steps)
+{
+    const char *e = getenv("MPM_TEST_SHORT");
+    return e && *e && *e != '0' ? (steps / 10 > 10 ? steps / 10 : 10) : steps;
+}
+
 static int check_report(const char *name)
 {
     printf("%s: %d passed, %d failed\n", name, checks_run - checks_failed, checks_failed);

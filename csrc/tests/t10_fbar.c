@@ -109,7 +109,7 @@ static int run_block(mpm_ctx *ctx, int interp, int scheme, int threads, double *
     mpm_sim_field(ctx, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
     mpm_sim_field(ctx, s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
     for (int64_t p = 0; p < n; p++) vel[p] = 0.3 * sin(7.0 * pos[n + p]);
-    mpm_run_spec r = {200, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
+    mpm_run_spec r = {test_steps(200), 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
     CHECK_OK(ctx, mpm_sim_run(ctx, s, &r, NULL));
     for (int64_t i = 0; i < nout && i < n; i++) {
         out[4 * i] = pos[i] + pos[n + i];

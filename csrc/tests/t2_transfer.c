@@ -56,7 +56,7 @@ static int run_block(mpm_ctx *ctx, int interp, int q, int scheme, int threads, d
     mpm_sim_field(ctx, s, MPM_FIELD_STRESS, (void **)&sig, &nc, &st, &dt);
     mpm_sim_field(ctx, s, MPM_FIELD_F, (void **)&F, &nc, &st, &dt);
     for (int64_t p = 0; p < n; p++) vel[p] = 0.3 * sin(7.0 * pos[n + p]);
-    mpm_run_spec r = {300, 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
+    mpm_run_spec r = {test_steps(300), 0, NULL, NULL, 0.0, 0.0, 0.0, 0};
     mpm_status rs = mpm_sim_run(ctx, s, &r, NULL);
     CHECK(rs == MPM_OK, "block run: %s", mpm_ctx_errmsg(ctx));
     for (int64_t i = 0; i < nout && i < n; i++) {
