@@ -51,54 +51,10 @@
     default: call(__VA_ARGS__, 0); break;                                   \
     }
 
-/* Visit the stencil entries of particle p as MPM_FOR_ENTRIES does (same
- * order), binding also dx, dy = x_i - (xr, yr), the offsets of node i
- * from the reference position (xr, yr) of the particle (where its stencil
- * was computed).  Offsets are taken in cell units from the box origin, so
- * that for the hats of one cell dx = -a h, (1 - a) h with the cell
- * coordinate a of interp.h. */
-#define MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, ...)                                      \
-    do {                                                                                  \
-        const double h_ = (s)->g.h;                                                       \
-        const double ur_ = ((xr) - (s)->g.ox) * (s)->g.inv_h + MPM_PAD;                   \
-        const double vr_ = ((yr) - (s)->g.oy) * (s)->g.inv_h + MPM_PAD;                   \
-        const int64_t nx_ = (s)->g.nxn;                                                   \
-        if ((W) == 0) {                                                                   \
-            const int32_t *restrict en_ = (s)->sn + (size_t)(p) * (K);                    \
-            const double *restrict ew_ = (s)->sw + (size_t)(p) * 3 * (K);                 \
-            for (int k_ = 0; k_ < (K); k_++) {                                            \
-                const int32_t nd = en_[k_];                                               \
-                const double w = ew_[k_], gx = ew_[(K) + k_], gy = ew_[2 * (K) + k_];     \
-                const double dx = h_ * ((double)(nd % nx_) - ur_);                        \
-                const double dy = h_ * ((double)(nd / nx_) - vr_);                        \
-                (void)nd; (void)w; (void)gx; (void)gy; (void)dx; (void)dy;                \
-                __VA_ARGS__                                                               \
-            }                                                                             \
-        } else {                                                                          \
-            const int nb_ = (W) ? (K) / ((W) * (W)) : 0;                                  \
-            for (int bl_ = 0; bl_ < nb_; bl_++) {                                         \
-                MPM_TP_BLOCK(s, p, W, nb_, bl_);                                          \
-                const int64_t bj_ = (int64_t)b_ / nx_, bi_ = (int64_t)b_ - bj_ * nx_;     \
-                for (int jb_ = 0; jb_ < (W); jb_++) {                                     \
-                    const double dy = h_ * ((double)(bj_ + jb_) - vr_);                   \
-                    for (int ia_ = 0; ia_ < (W); ia_++) {                                 \
-                        const int32_t nd = (int32_t)b_ + jb_ * nxn_ + ia_;                \
-                        const double dx = h_ * ((double)(bi_ + ia_) - ur_);               \
-                        const double w = Sx[ia_] * Sy[jb_];                               \
-                        const double gx = dSx[ia_] * Sy[jb_];                             \
-                        const double gy = Sx[ia_] * dSy[jb_];                             \
-                        (void)nd; (void)w; (void)gx; (void)gy; (void)dx; (void)dy;        \
-                        __VA_ARGS__                                                       \
-                    }                                                                     \
-                }                                                                         \
-            }                                                                             \
-        }                                                                                 \
-    } while (0)
-
 /* The tensor-product blocks of particle p's stencil (W > 0) with the
  * factors of MPM_TP_BLOCK and the node offsets ox[i] = x_{b+i} - xr,
  * oy[j] = y_{b+j} - yr of the block's columns and rows from the reference
- * position (as MPM_FOR_ENTRIES_AT computes them), for the sums that factor
+ * position (as MPM_FOR_ENTRIES_AT, transfer.h, computes them), for the sums that factor
  * by rows. */
 #define MPM_AFFINE_WMAX 4
 #define MPM_AFFINE_BLOCKS(s, p, xr, yr, W, K, ...)                                       \

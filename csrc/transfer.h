@@ -51,36 +51,54 @@
     (void)Sx; (void)dSx; (void)Sy; (void)dSy; (void)nxn_
 
 /* Visit the stencil entries of particle p, binding nd (padded node index),
- * w (N_ip), gx, gy (dN_ip/dx, dN_ip/dy) in the body.  The order is the
- * same for tensor-product blocks (block by block, rows of nodes, x
- * fastest) and for the general entries they expand to. */
-#define MPM_FOR_ENTRIES(s, p, W, K, ...)                                                  \
+ * w (N_ip), gx, gy (dN_ip/dx, dN_ip/dy) and dx, dy = x_i - (xr, yr), the
+ * offsets of node i from a reference position (xr, yr) of the particle
+ * (affine.h: where its stencil was computed).  The order is the same for
+ * tensor-product blocks (block by block, rows of nodes, x fastest) and for
+ * the general entries they expand to.  Offsets are taken in cell units
+ * from the box origin, so that for the hats of one cell dx = -a h,
+ * (1 - a) h with the cell coordinate a of interp.h; bodies that do not use
+ * them (MPM_FOR_ENTRIES) leave them to dead-code elimination. */
+#define MPM_FOR_ENTRIES_AT(s, p, xr, yr, W, K, ...)                                      \
     do {                                                                                  \
+        const double h_ = (s)->g.h;                                                       \
+        const double ur_ = ((xr) - (s)->g.ox) * (s)->g.inv_h + MPM_PAD;                   \
+        const double vr_ = ((yr) - (s)->g.oy) * (s)->g.inv_h + MPM_PAD;                   \
+        const int64_t nx_ = (s)->g.nxn;                                                   \
         if ((W) == 0) {                                                                   \
             const int32_t *restrict en_ = (s)->sn + (size_t)(p) * (K);                    \
             const double *restrict ew_ = (s)->sw + (size_t)(p) * 3 * (K);                 \
             for (int k_ = 0; k_ < (K); k_++) {                                            \
                 const int32_t nd = en_[k_];                                               \
                 const double w = ew_[k_], gx = ew_[(K) + k_], gy = ew_[2 * (K) + k_];     \
-                (void)w; (void)gx; (void)gy;                                              \
+                const double dx = h_ * ((double)(nd % nx_) - ur_);                        \
+                const double dy = h_ * ((double)(nd / nx_) - vr_);                        \
+                (void)nd; (void)w; (void)gx; (void)gy; (void)dx; (void)dy;                \
                 __VA_ARGS__                                                               \
             }                                                                             \
         } else {                                                                          \
             const int nb_ = (W) ? (K) / ((W) * (W)) : 0;                                  \
             for (int bl_ = 0; bl_ < nb_; bl_++) {                                         \
                 MPM_TP_BLOCK(s, p, W, nb_, bl_);                                          \
-                for (int jb_ = 0; jb_ < (W); jb_++)                                       \
+                const int64_t bj_ = (int64_t)b_ / nx_, bi_ = (int64_t)b_ - bj_ * nx_;     \
+                for (int jb_ = 0; jb_ < (W); jb_++) {                                     \
+                    const double dy = h_ * ((double)(bj_ + jb_) - vr_);                   \
                     for (int ia_ = 0; ia_ < (W); ia_++) {                                 \
                         const int32_t nd = (int32_t)b_ + jb_ * nxn_ + ia_;                \
+                        const double dx = h_ * ((double)(bi_ + ia_) - ur_);               \
                         const double w = Sx[ia_] * Sy[jb_];                               \
                         const double gx = dSx[ia_] * Sy[jb_];                             \
                         const double gy = Sx[ia_] * dSy[jb_];                             \
-                        (void)w; (void)gx; (void)gy;                                      \
+                        (void)nd; (void)w; (void)gx; (void)gy; (void)dx; (void)dy;        \
                         __VA_ARGS__                                                       \
                     }                                                                     \
+                }                                                                         \
             }                                                                             \
         }                                                                                 \
     } while (0)
+
+#define MPM_FOR_ENTRIES(s, p, W, K, ...) \
+    MPM_FOR_ENTRIES_AT(s, p, (s)->g.ox, (s)->g.oy, W, K, __VA_ARGS__)
 
 /* acc[c] = sum_i N_ip val_i[c], c < 4, for val with 4 values per node. */
 MPM_INLINE void mpm_interp4(const mpm_sim *s, int64_t p, const double *restrict val,
